@@ -1,0 +1,90 @@
+"""Shared fixtures: the robots every identity is checked on, seeded randomness, helpers."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+import pcontrol
+from pcontrol import Robot, State
+
+# (bundled name, format, variant): the URDF, its MJCF twin, and the vertical variant whose
+# in-plane gravity exercises the gravity terms.
+ROBOT_CASES = [
+    ("redundant_2dof", "urdf", None),
+    ("redundant_2dof", "mjcf", None),
+    ("redundant_2dof", "urdf", "vertical"),
+]
+ROBOT_IDS = [f"{n}-{f}" + (f"-{v}" if v else "") for n, f, v in ROBOT_CASES]
+
+# Finite differences: a 4th-order central difference with h = 5e-4 has a truncation error
+# ~ h^4 |f^(5)| / 30 (1e-11 for |f^(5)| ~ 1e4, as for J of the seed robot) and a rounding
+# error ~ 1e-15 / h ~ 1e-12 (assembly residual 1e-15); FD_TOL = 1e-9 relative to
+# max(1, |f'|) leaves a margin of 100.
+FD_TOL = 1e-9
+FD_STEP = 5e-4
+
+
+def assert_fd_close(fd: np.ndarray, exact: np.ndarray, tol: float = FD_TOL) -> None:
+    """|fd - exact| <= tol * max(1, max |exact|) (max-norm)."""
+    scale = max(1.0, float(np.abs(exact).max(initial=0.0)))
+    err = float(np.abs(fd - exact).max(initial=0.0))
+    assert err <= tol * scale, f"finite difference error {err:.3g} > {tol:.1g} x {scale:.3g}"
+
+
+@pytest.fixture(scope="session", params=ROBOT_CASES, ids=ROBOT_IDS)
+def robot(request) -> Robot:
+    name, fmt, variant = request.param
+    return pcontrol.load_robot(name, format=fmt, variant=variant)
+
+
+@pytest.fixture(scope="session")
+def seed_robot() -> Robot:
+    """The paper's robot from its URDF (for checks that are not about the format)."""
+    return pcontrol.load_robot("redundant_2dof")
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261214)
+
+
+def walk_to(robot: Robot, theta: np.ndarray, steps: int = 10) -> np.ndarray:
+    """Assemble at theta by continuation from the home pose (keeps the assembly mode)."""
+    start = robot.home[robot.qidx_i]
+    q = robot.home
+    for s in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        q = robot.assemble(start + s * (theta - start), guess=q).q
+    return q
+
+
+def reachable_states(
+    robot: Robot, rng: np.random.Generator, count: int = 5, spread: float = 0.2
+) -> list[State]:
+    """Random states on the closure manifold near the home pose, with random velocities."""
+    states = []
+    for _ in range(count):
+        theta = robot.home[robot.qidx_i] + rng.uniform(-spread, spread, robot.m)
+        q = walk_to(robot, theta)
+        theta_dot = rng.normal(size=robot.m)
+        states.append(robot.reduced_state(theta, theta_dot, guess=q))
+    return states
+
+
+def central_difference(f: Callable[[float], np.ndarray], h: float = FD_STEP) -> np.ndarray:
+    """Fourth-order central difference of t -> f(t) at t = 0."""
+    return (-f(2 * h) + 8 * f(h) - 8 * f(-h) + f(-2 * h)) / (12 * h)
+
+
+def along_manifold(state: State) -> Callable[[float], State]:
+    """t -> the state at theta(t) = theta + t theta_dot (loop closed, same velocity)."""
+    robot = state.robot
+
+    def at(t: float) -> State:
+        return robot.reduced_state(
+            state.theta + t * state.theta_dot, state.theta_dot, guess=state.q
+        )
+
+    return at
