@@ -29,6 +29,8 @@ from .errors import (
     RobotDescriptionError,
     SingularConfigurationError,
     SingularityWarning,
+    SolverError,
+    SolverNotInstalledError,
     UnknownNameError,
 )
 from .parameters import LinkParameters, link_parameters, parameters_from_links, perturb_parameters
@@ -54,6 +56,8 @@ __all__ = [
     "SingularConfigurationError",
     "SingularityThresholds",
     "SingularityWarning",
+    "SolverError",
+    "SolverNotInstalledError",
     "State",
     "UnknownNameError",
     "__version__",

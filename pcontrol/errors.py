@@ -14,6 +14,8 @@ Tree::
     ├── InvalidInputError              wrong shape, NaN or inf in an array, value out of range
     ├── AssemblyError                  the loop-closure equations could not be solved
     ├── SingularConfigurationError     parametrisation or actuation singularity
+    ├── SolverError                    a QP solver failed in a way pcontrol cannot hide
+    │   └── SolverNotInstalledError    unknown or uninstalled QP solver (says how to install)
     └── SingularityWarning (a Warning) close to a singularity
 """
 
@@ -30,6 +32,8 @@ __all__ = [
     "RobotDescriptionError",
     "SingularConfigurationError",
     "SingularityWarning",
+    "SolverError",
+    "SolverNotInstalledError",
     "UnknownNameError",
 ]
 
@@ -110,6 +114,25 @@ class SingularConfigurationError(PControlError, RuntimeError):
             ``"actuation"`` (the actuated rows J_a of the embedding Jacobian).
         condition: The 2-norm condition number found.
         threshold: The threshold it exceeded.
+    """
+
+
+class SolverError(PControlError, RuntimeError):
+    """A QP solver failed.
+
+    Attributes:
+        solver: The solver's qpsolvers name.
+        status: What went wrong (solver-specific text).
+    """
+
+
+class SolverNotInstalledError(SolverError, ValueError):
+    """The QP solver asked for is unknown to qpsolvers or not installed.
+
+    Attributes:
+        solver: The name asked for.
+        installed: The solvers qpsolvers can use here.
+        install: A pip command that installs the solver (empty when unknown).
     """
 
 

@@ -173,8 +173,8 @@ class State:
     @cached_property
     def M(self) -> np.ndarray:
         """Joint-space inertia matrix (n, n) (CRBA, armature included)."""
-        M = pin.crba(self.robot.model, self._data, self.q)
-        return np.triu(M) + np.triu(M, 1).T
+        # Pinocchio 4.1's Python crba returns the full symmetric matrix (tested)
+        return np.array(pin.crba(self.robot.model, self._data, self.q))
 
     @cached_property
     def C(self) -> np.ndarray:
@@ -241,6 +241,10 @@ class State:
     def generalized_torque(self, tau_a: np.ndarray) -> np.ndarray:
         """Tau = S tau_a (n,) from actuator torques (n_a,)."""
         return self.robot.S @ as_vector(tau_a, self.robot.n_a, "tau_a")
+
+    def reduced_torque(self, tau_a: np.ndarray) -> np.ndarray:
+        """u = J_a^T tau_a (m,): the generalised force the actuators apply to the DOF."""
+        return self.J_a.T @ as_vector(tau_a, self.robot.n_a, "tau_a")
 
     def multipliers(self, tau: np.ndarray) -> np.ndarray:
         r"""Lagrange multipliers lambda (k,) for joint torques tau (n,), paper's (11).

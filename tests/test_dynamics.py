@@ -63,7 +63,8 @@ def test_projected_equations_15_16(robot, states, rng):
         assert np.abs(P @ lhs - P @ tau).max() < 1e-10
         assert np.abs(Q @ lhs - (Q @ tau + s.A.T @ fd.multipliers)).max() < 1e-10
         # the paper's remark: P tau = M J Mbar^-1 u with u = J_a^T tau_a
-        u = s.J_a.T @ tau_a
+        u = s.reduced_torque(tau_a)
+        assert np.abs(u - s.J.T @ tau).max() < 1e-14
         assert np.abs(P @ tau - s.M @ s.J @ np.linalg.solve(s.M_bar, u)).max() < 1e-10
         # reduced dynamics (Lemma 2): Mbar thdd + Cbar thd + Nbar = u
         reduced = s.M_bar @ fd.theta_ddot + s.C_bar @ s.theta_dot + s.N_bar
