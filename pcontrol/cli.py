@@ -1,7 +1,8 @@
-"""The ``pcontrol`` command line: list and inspect robots.
+"""The ``pcontrol`` command line: list and inspect robots, reproduce the paper's simulation.
 
 ``pcontrol robots`` lists the bundled robots; ``pcontrol info NAME_OR_PATH`` prints the
-dimensions, joints, actuation, limits, gravity and the assembled home pose of a robot.
+dimensions, joints, actuation, limits, gravity and the assembled home pose of a robot;
+``pcontrol reproduce --out DIR`` runs the paper's section 5 scenario (figures, metrics).
 """
 
 from __future__ import annotations
@@ -90,6 +91,29 @@ def _print_info(info: dict) -> None:
         row("variants", " ".join(info["variants"]))
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import PaperScenario, format_table, reproduce
+
+    scenario = PaperScenario(
+        duration=args.duration,
+        dt_control=args.dt_control,
+        plant_step=args.plant_step,
+        parameter_error=args.parameter_error,
+        seed=args.seed,
+        distributions=tuple(args.distribution or ("min_norm", "qp", "exact_bounded")),
+        qp_solver=args.qp_solver,
+        variant=args.variant,
+        torque_limit=args.torque_limit,
+        robot=args.robot,
+    )
+    metrics = reproduce(
+        args.out, scenario, jobs=args.jobs, progress=not args.no_progress, gif=args.gif
+    )
+    print(format_table(metrics["runs"]))
+    print(f"figures, runs and metrics.json written to {args.out}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``pcontrol`` console script."""
     parser = argparse.ArgumentParser(prog="pcontrol", description=__doc__.splitlines()[0])
@@ -100,12 +124,59 @@ def main(argv: Sequence[str] | None = None) -> int:
     info.add_argument("--format", choices=("urdf", "mjcf"), help="description to load")
     info.add_argument("--variant", help="variant of the description (e.g. vertical)")
     info.add_argument("--json", action="store_true", help="print JSON")
+    rep = sub.add_parser(
+        "reproduce", help="run the paper's section 5 simulation (figures, metrics)"
+    )
+    rep.add_argument("--out", required=True, help="output directory")
+    rep.add_argument(
+        "--duration", type=float, default=10.0, help="length of each run [s] (default 10)"
+    )
+    rep.add_argument(
+        "--dt-control", type=float, default=0.01, help="controller period [s] (default 0.01)"
+    )
+    rep.add_argument(
+        "--plant-step", type=float, default=0.001, help="RK4 step of the plant [s] (default 0.001)"
+    )
+    rep.add_argument(
+        "--parameter-error", type=float, default=0.1, help="model error (default 0.1: 10 %%)"
+    )
+    rep.add_argument(
+        "--seed", type=int, default=None, help="random per-body errors (default: all +error)"
+    )
+    rep.add_argument(
+        "--distribution",
+        action="append",
+        choices=("min_norm", "qp", "exact_bounded"),
+        help="redistribution(s) of the adaptive law, repeatable (default: all three; "
+        "the baselines use the first)",
+    )
+    rep.add_argument(
+        "--qp-solver", default="osqp", help="qpsolvers solver of the QP (default osqp)"
+    )
+    rep.add_argument(
+        "--variant", default=None, help="robot variant, e.g. vertical (in-plane gravity)"
+    )
+    rep.add_argument(
+        "--torque-limit", type=float, default=None, help="actuator limit [N m] for every actuator"
+    )
+    rep.add_argument(
+        "--robot", default="redundant_2dof", help="bundled robot or file (default redundant_2dof)"
+    )
+    rep.add_argument(
+        "--jobs", type=int, default=None, help="parallel processes (default: one per CPU)"
+    )
+    rep.add_argument(
+        "--gif", action="store_true", help="also write an animated GIF of the main run"
+    )
+    rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
     try:
         if args.command == "robots":
             for name, formats in bundled_robots().items():
                 print(f"{name:<24}{' '.join(sorted(formats))}")
             return 0
+        if args.command == "reproduce":
+            return _reproduce(args)
         robot = load_robot(args.robot, format=args.format, variant=args.variant)
         summary = _robot_summary(robot)
         if args.json:

@@ -32,6 +32,7 @@ __all__ = [
     "link_parameters",
     "model_parameters",
     "parameter_names",
+    "parameter_scales",
     "parameters_from_links",
     "perturb_parameters",
     "physical_consistency",
@@ -247,3 +248,38 @@ def perturb_parameters(
     out[: 10 * nb] *= np.repeat(factors[:nb], 10)
     out[10 * nb :] *= factors[nb:]
     return out
+
+
+def parameter_scales(
+    model: pin.Model, p: np.ndarray | Sequence[float] | None = None, floor: float = 0.1
+) -> np.ndarray:
+    """A characteristic magnitude of every parameter, to scale adaptation gains.
+
+    Each entry of p belongs to a group (masses, first moments, inertias, armatures); its
+    scale is its own magnitude, but at least ``floor`` times the root mean square of its
+    group (so that parameters whose nominal value is 0 can still move). An adaptation gain
+    ``Gamma^-1 = gamma * diag(scales**2)`` adapts every parameter at the same relative rate.
+
+    Args:
+        model: The model giving the layout.
+        p: Nominal parameters (default the model's).
+        floor: Relative floor within each group.
+
+    Returns:
+        Scales (n_p,), all > 0 for a model with at least one nonzero parameter per group.
+    """
+    p = model_parameters(model) if p is None else _check_length(model, p)
+    nb = model.njoints - 1
+    groups = [
+        np.array([10 * b for b in range(nb)], dtype=int),
+        np.array([10 * b + i for b in range(nb) for i in (1, 2, 3)], dtype=int),
+        np.array([10 * b + i for b in range(nb) for i in range(4, 10)], dtype=int),
+        np.arange(10 * nb, p.size),
+    ]
+    scales = np.zeros(p.size)
+    for idx in groups:
+        if idx.size == 0:
+            continue
+        rms = float(np.sqrt(np.mean(p[idx] ** 2)))
+        scales[idx] = np.maximum(np.abs(p[idx]), floor * rms)
+    return scales

@@ -1,0 +1,635 @@
+r"""Hybrid position/force controllers of a redundantly actuated closed chain.
+
+One control step reads top to bottom:
+
+1. the measured (q, v) give a :class:`~pcontrol.State` (kinematics computed once);
+2. its conditioning is checked (singularity thresholds);
+3. the motion law gives the reduced generalised force u (m,):
+
+   * :class:`AdaptiveHybridController`: the paper's (21), (22), (28) in the Slotine-Li form
+     of ``formulation.md``: :math:`e_m = \tilde\theta - \tilde\theta_d`,
+     :math:`v_r = \dot{\tilde\theta}_d - \Lambda_1 e_m + \Lambda_2 e_f`,
+     :math:`r = \dot{\tilde\theta} - v_r`, :math:`u = \bar Y(\theta, \dot\theta, v_r, \dot v_r)
+     \hat p - K_d r`, :math:`\dot{\hat p} = -\Gamma^{-1}\bar Y^T r` (explicit Euler at the
+     sampling period, then projected onto parameter bounds);
+   * :class:`ComputedTorqueController`: :math:`u = \bar M(\ddot{\tilde\theta}_d - K_v\dot e
+     - K_p e) + \bar C\dot{\tilde\theta} + \bar N` with the controller's parameters (the
+     baseline, exact or wrong model);
+
+4. the force law (:class:`ForceLaw`) turns the constraint-force error into a term of the
+   redistribution objective (it acts through the null-space coordinate gamma only);
+5. the redistribution (:mod:`pcontrol.distribution`) gives tau_a with J_a^T tau_a = u.
+
+Deviations from the paper, as in ``formulation.md``: (21) uses the reference VELOCITY v;
+(22) is written in reduced form (the paper's J^-T is undefined for non-square J; prescribing
+P_omega tau and prescribing u are the same); (23) is realised in the least-squares sense
+through gamma, the only part of the constraint force the actuators can set; the paper's
+split of N into halves between (22) and (23) is not needed. The force law works on the
+closure forces lambda [N] (f = A^T lambda in the paper's notation).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+import scipy.linalg
+
+from .distribution import DistributionProblem, DistributionStatus, make_distributor
+from .errors import InvalidInputError, PControlError
+from .parameters import n_parameters, parameter_scales
+from .robot import Robot, SingularityThresholds
+from .state import Conditioning, State
+from .trajectory import ReferenceSample, Trajectory
+from .validation import as_matrix, as_vector
+
+__all__ = [
+    "DEFAULT_ADAPTATION",
+    "AdaptiveHybridController",
+    "ComputedTorqueController",
+    "ControlEvaluation",
+    "ControlOutput",
+    "ForceLaw",
+    "Lyapunov",
+    "default_parameter_bounds",
+]
+
+
+DEFAULT_ADAPTATION = 20.0
+"""Default relative adaptation rate gamma: Gamma^-1 = gamma * diag(parameter_scales**2)."""
+
+
+def _spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
+    """A symmetric positive (semi-)definite matrix from a scalar, diagonal or matrix."""
+    mat = as_matrix(value, (size, size), name)
+    if np.abs(mat - mat.T).max(initial=0.0) > 1e-12 * max(1.0, np.abs(mat).max(initial=0.0)):
+        raise InvalidInputError(
+            f"{name} must be symmetric", name=name, expected="symmetric", received=mat
+        )
+    eig = np.linalg.eigvalsh(mat) if size else np.zeros(0)
+    if (semi and eig.min(initial=0.0) < 0) or (not semi and size and eig.min() <= 0):
+        kind = "positive semi-definite" if semi else "positive definite"
+        raise InvalidInputError(
+            f"{name} must be {kind}; its smallest eigenvalue is {eig.min():.3g}",
+            name=name,
+            expected=kind,
+            received=eig,
+        )
+    return mat
+
+
+def default_parameter_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds that keep estimates physical: masses, diagonal inertias, armatures >= 0.
+
+    Returns ``(lower, upper)`` (n_p,) with 0 as the lower bound of each body's mass and of
+    its Ixx, Iyy, Izz (about the joint origin, always >= 0 for a real body) and of every
+    armature; everything else is unbounded.
+    """
+    n_p = n_parameters(robot.model)
+    lower = np.full(n_p, -np.inf)
+    upper = np.full(n_p, np.inf)
+    n_bodies = robot.model.njoints - 1
+    for b in range(n_bodies):
+        lower[10 * b + np.array([0, 4, 6, 9])] = 0.0
+    lower[10 * n_bodies :] = 0.0
+    return lower, upper
+
+
+@dataclass(frozen=True)
+class ForceLaw:
+    r"""The force part of the hybrid law (the paper's (23), realised through gamma).
+
+    The closure forces lambda (k,) [N] are filtered as in (21):
+    :math:`\dot e_f = A_f e_f + (\lambda - \lambda_d)`, :math:`A_f` Hurwitz; the command
+    :math:`\lambda_c = \lambda_d - K_f e_f` enters the redistribution objective as
+    :math:`\tfrac{\rho}{2}|\hat\lambda(\tau_a) - \lambda_c|^2`, where
+    :math:`\hat\lambda(\tau_a) = (AA^T)^{-1}A(\hat h - S\tau_a)` is the model's prediction
+    of the multipliers for the reference motion (:math:`\hat h` = inverse dynamics of the
+    open tree with the estimates). Only its component along the actuators' null space
+    changes with tau_a, so the motion is untouched. ``weight = 0`` (the default) gives the
+    paper's section 4: minimum-norm torques, the force error only logged.
+
+    Attributes:
+        desired: lambda_d [N]: None (zero), a (k,) array, or a function of time [s].
+        A_f: Filter matrix (k, k) or scalar [1/s], Hurwitz; default -5.
+        gain: K_f (k, k) or scalar [1/s]; default 0 (feed-forward only).
+        weight: rho >= 0 [m^2]: weight of the force error against the torque norm.
+    """
+
+    desired: Any = None
+    A_f: Any = -5.0
+    gain: Any = 0.0
+    weight: float = 0.0
+
+    def desired_at(self, t: float, k: int) -> np.ndarray:
+        """lambda_d(t) (k,) [N]."""
+        if self.desired is None:
+            return np.zeros(k)
+        value = self.desired(t) if callable(self.desired) else self.desired
+        return as_vector(value, k, "desired constraint force")
+
+
+class ControlOutput(NamedTuple):
+    """What one control step returns: the torques and how they were obtained.
+
+    Attributes:
+        tau_a: Actuator torques (n_a,) [N m or N], within the limits.
+        u: Reduced generalised force asked of the actuators (m,).
+        gamma: Null-space coordinate of tau_a (r,) (internal force).
+        status: Redistribution status (``ok``, ``saturated``, ``infeasible``,
+            ``solver_failed``).
+        motion_residual: max |J_a^T tau_a - u|.
+        reference: The reference sample used.
+        e_m: Position error theta~ - theta~_d (m,).
+        r: Sliding variable (m,) (zero-length for computed torque).
+        e_f: Filtered force error (k,) [N s].
+        p_hat: Parameter estimate used for this step (n_p,).
+        conditioning: cond(A_d), cond(J_a).
+    """
+
+    tau_a: np.ndarray
+    u: np.ndarray
+    gamma: np.ndarray
+    status: DistributionStatus
+    motion_residual: float
+    reference: ReferenceSample
+    e_m: np.ndarray
+    r: np.ndarray
+    e_f: np.ndarray
+    p_hat: np.ndarray
+    conditioning: Conditioning
+
+
+class ControlEvaluation(NamedTuple):
+    """A pure evaluation of the control law: output and internal-state derivative.
+
+    Attributes:
+        output: The step's output.
+        x_dot: Time derivative of the internal state (p_hat, e_f).
+    """
+
+    output: ControlOutput
+    x_dot: np.ndarray
+
+
+class Lyapunov(NamedTuple):
+    """Terms of the paper's Lyapunov function (29).
+
+    Attributes:
+        kinetic: 1/2 r^T M_bar r.
+        parameter: 1/2 p~^T Gamma p~ (NaN when adaptation is off).
+        position: 1/2 e_m^T P1 e_m.
+        force: 1/2 e_f^T P2 e_f.
+        total: The sum (29).
+        motion: kinetic + parameter, non-increasing in continuous time with Lambda2 = 0.
+    """
+
+    kinetic: float
+    parameter: float
+    position: float
+    force: float
+    total: float
+    motion: float
+
+
+@dataclass
+class _Common:
+    """Configuration shared by the controllers (internal)."""
+
+    robot: Robot
+    trajectory: Trajectory
+    period: float
+    thresholds: SingularityThresholds
+    distribution_name: str
+    distributor: Any
+    W: np.ndarray | None
+    force_law: ForceLaw
+    A_f: np.ndarray
+    K_f: np.ndarray
+    data: Any = field(repr=False, default=None)
+
+
+class _HybridController:
+    """Shared machinery: state, internal states, force law, redistribution (internal)."""
+
+    name = "hybrid"
+
+    def __init__(
+        self,
+        robot: Robot,
+        trajectory: Trajectory,
+        parameters: np.ndarray | Sequence[float],
+        *,
+        period: float = 0.01,
+        distribution: str = "min_norm",
+        distribution_options: dict | None = None,
+        torque_weight: Any = None,
+        force_law: ForceLaw | None = None,
+        singularity: SingularityThresholds | None = None,
+        name: str | None = None,
+    ) -> None:
+        if name is not None:
+            self.name = name
+        if not isinstance(robot, Robot):
+            raise InvalidInputError(
+                f"robot must be a pcontrol.Robot, got {type(robot).__name__}",
+                name="robot",
+                expected="Robot",
+                received=type(robot).__name__,
+            )
+        period = float(period)
+        if not (np.isfinite(period) and period > 0):
+            raise InvalidInputError(
+                f"the sampling period must be a finite number > 0 [s], got {period}",
+                name="period",
+                expected="> 0",
+                received=period,
+            )
+        size = getattr(trajectory, "size", None)
+        if not callable(trajectory) or size != robot.m:
+            raise InvalidInputError(
+                f"the reference must be a trajectory of the {robot.m} independent coordinates "
+                f"{robot.independent_joints}, got {trajectory!r} of size {size}",
+                name="trajectory",
+                expected=robot.m,
+                received=size,
+            )
+        k = robot.k
+        force_law = ForceLaw() if force_law is None else force_law
+        A_f = as_matrix(force_law.A_f, (k, k), "A_f")
+        eig = np.linalg.eigvals(A_f)
+        if np.any(eig.real >= 0):
+            raise InvalidInputError(
+                f"A_f must be Hurwitz (every eigenvalue with negative real part); its "
+                f"eigenvalues are {np.array2string(eig, precision=3)}",
+                name="A_f",
+                expected="Hurwitz",
+                received=eig,
+            )
+        if not (np.isfinite(force_law.weight) and force_law.weight >= 0):
+            raise InvalidInputError(
+                f"the force weight must be >= 0, got {force_law.weight}",
+                name="weight",
+                expected=">= 0",
+                received=force_law.weight,
+            )
+        self.cfg = _Common(
+            robot=robot,
+            trajectory=trajectory,
+            period=period,
+            thresholds=singularity or robot.singularity,
+            distribution_name=distribution,
+            distributor=make_distributor(distribution, **(distribution_options or {})),
+            W=None if torque_weight is None else _spd(torque_weight, robot.n_a, "torque_weight"),
+            force_law=force_law,
+            A_f=A_f,
+            K_f=as_matrix(force_law.gain, (k, k), "force gain K_f"),
+            data=robot.model.createData(),
+        )
+        self._p0 = as_vector(parameters, n_parameters(robot.model), "parameters")
+        self._x0 = np.concatenate([self._p0, np.zeros(k)])
+        self._x = self._x0.copy()
+
+    # ------------------------------------------------------------------ internal state
+    @property
+    def robot(self) -> Robot:
+        """The robot (kinematics) the controller works on."""
+        return self.cfg.robot
+
+    @property
+    def period(self) -> float:
+        """Sampling period [s]."""
+        return self.cfg.period
+
+    @property
+    def distribution(self) -> str:
+        """Name of the redistribution method."""
+        return self.cfg.distribution_name
+
+    @property
+    def internal_state(self) -> np.ndarray:
+        """Copy of the internal state [p_hat (n_p,), e_f (k,)]."""
+        return self._x.copy()
+
+    @internal_state.setter
+    def internal_state(self, x: np.ndarray) -> None:
+        self._x = self.project(as_vector(x, self._x.size, "internal state"))
+
+    @property
+    def parameters(self) -> np.ndarray:
+        """Current parameter estimate p_hat (n_p,)."""
+        return self._x[: self._p0.size].copy()
+
+    def reset(self) -> None:
+        """Back to the initial estimates and a zero force filter; clears warm starts."""
+        self._x = self._x0.copy()
+        if hasattr(self.cfg.distributor, "reset"):
+            self.cfg.distributor.reset()
+
+    def project(self, x: np.ndarray) -> np.ndarray:
+        """Project an internal state onto its admissible set (parameter bounds)."""
+        return x
+
+    # ------------------------------------------------------------------ the step
+    def step(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        force: np.ndarray | None = None,
+    ) -> ControlOutput:
+        """One sampled control step: torques now, internal states advanced by one period.
+
+        Args:
+            t: Time [s] (selects the reference sample).
+            q: Measured configuration (nq,).
+            v: Measured joint velocities (n,).
+            force: Measured closure forces lambda (k,) [N] (pcontrol's rows and sign, as
+                :attr:`pcontrol.ForwardDynamics.multipliers`); ``None`` if no force sensor
+                (the force filter then holds).
+
+        Returns:
+            The actuator torques and the step's diagnostics.
+        """
+        state = self.cfg.robot.state(q, v, data=self.cfg.data)
+        evaluation = self.evaluate(t, state, force, self._x)
+        self._x = self.project(self._x + self.cfg.period * evaluation.x_dot)
+        return evaluation.output
+
+    def evaluate(
+        self, t: float, state: State, force: np.ndarray | None, x: np.ndarray
+    ) -> ControlEvaluation:
+        """The control law at a state, for given internal states (no side effect).
+
+        Used by :meth:`step` and by continuous-time simulation.
+        """
+        cfg = self.cfg
+        robot = cfg.robot
+        conditioning = state.check_singularity(cfg.thresholds)
+        ref = cfg.trajectory(t)
+        ref = ReferenceSample(
+            as_vector(ref.position, robot.m, "reference position"),
+            as_vector(ref.velocity, robot.m, "reference velocity"),
+            as_vector(ref.acceleration, robot.m, "reference acceleration"),
+        )
+        n_p = self._p0.size
+        p_hat, e_f = x[:n_p], x[n_p:]
+        lam_d = cfg.force_law.desired_at(t, robot.k)
+        if force is None:
+            e_f_dot = np.zeros(robot.k)
+        else:
+            lam = as_vector(force, robot.k, "measured constraint force")
+            e_f_dot = cfg.A_f @ e_f + (lam - lam_d)
+        u, a_ref, p_dot, e_m, r = self._motion(state, ref, p_hat, e_f, e_f_dot)
+        problem = self._problem(state, u, a_ref, p_hat, e_f, lam_d)
+        result = cfg.distributor(problem)
+        tau = result.tau_a
+        if not np.all(np.isfinite(tau)):  # pragma: no cover - guarded by distribution
+            raise PControlError(
+                "non-finite actuator torques: refusing to output them", tau_a=tau, u=u
+            )
+        out = ControlOutput(
+            tau_a=tau,
+            u=u,
+            gamma=result.gamma,
+            status=result.status,
+            motion_residual=result.motion_residual,
+            reference=ref,
+            e_m=e_m,
+            r=r,
+            e_f=e_f.copy(),
+            p_hat=p_hat.copy(),
+            conditioning=conditioning,
+        )
+        return ControlEvaluation(out, np.concatenate([p_dot, e_f_dot]))
+
+    def _motion(self, state, ref, p_hat, e_f, e_f_dot):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _problem(
+        self,
+        state: State,
+        u: np.ndarray,
+        a_ref: np.ndarray,
+        p_hat: np.ndarray,
+        e_f: np.ndarray,
+        lam_d: np.ndarray,
+    ) -> DistributionProblem:
+        """The redistribution problem, with the force law's term when its weight > 0."""
+        cfg = self.cfg
+        robot = cfg.robot
+        G = g = None
+        rho = cfg.force_law.weight
+        if rho > 0:
+            qdd_ref = state.J @ a_ref + state.J_dot @ state.theta_dot
+            h_hat = state.regressor_full(state.v, qdd_ref) @ p_hat
+            A = state.A
+            L = np.linalg.solve(A @ A.T, A)  # lambda = L (h - S tau_a)
+            lam_c = lam_d - cfg.K_f @ e_f
+            scale = np.sqrt(rho)
+            G = scale * (L @ robot.S)
+            g = scale * (L @ h_hat - lam_c)
+        return DistributionProblem.build(
+            state.J_a, u, robot.torque_lower, robot.torque_upper, cfg.W, G, g
+        )
+
+
+class AdaptiveHybridController(_HybridController):
+    r"""The paper's adaptive hybrid position/force controller (sections 3-4).
+
+    Args:
+        robot: The robot (its kinematics; the dynamics come from the estimates).
+        trajectory: Reference of the independent coordinates (size m).
+        parameters: Initial estimate p_hat(0) (n_p,), e.g. a perturbed
+            ``robot.parameters``.
+        Lambda1: Sliding-surface gain (m, m) SPD, or scalar/diagonal [1/s]; default 20.
+        K_d: Damping gain (m, m) SPD [N m s/rad]; default 2.
+        adaptation: Gamma^-1 (n_p, n_p) positive semi-definite, or scalar/diagonal;
+            0 turns adaptation off (the "augmented PD" baseline). Default
+            ``20 * parameter_scales(model, parameters)**2``: every parameter adapted at the
+            same relative rate (see :func:`pcontrol.parameters.parameter_scales`).
+        Lambda2: Force-to-motion coupling (m, k) of (21) [rad/(N s^2)]; default 0.
+        parameter_bounds: ``(lower, upper)`` (n_p,) box the estimates are projected on
+            after each update; default :func:`default_parameter_bounds`; ``None`` for none.
+        Q1, Q2: Right-hand sides of the Lyapunov equations (30), (31) for P1, P2 (default I).
+        period: Sampling period [s] (the adaptation is integrated with it).
+        distribution: ``"min_norm"``, ``"exact_bounded"`` or ``"qp"``.
+        distribution_options: Passed to the distributor (e.g. ``{"solver": "proxqp"}``).
+        torque_weight: W (n_a, n_a) SPD in 1/2 tau_a^T W tau_a; default I.
+        force_law: The force law; default :class:`ForceLaw` () (minimum-norm torques).
+        singularity: Thresholds (default the robot's).
+        name: Name reported in results (default ``"adaptive_hybrid"``).
+    """
+
+    name = "adaptive_hybrid"
+
+    def __init__(
+        self,
+        robot: Robot,
+        trajectory: Trajectory,
+        parameters: np.ndarray | Sequence[float],
+        *,
+        Lambda1: Any = 20.0,
+        K_d: Any = 2.0,
+        adaptation: Any = None,
+        Lambda2: Any = None,
+        parameter_bounds: tuple[np.ndarray, np.ndarray] | str | None = "physical",
+        Q1: Any = None,
+        Q2: Any = None,
+        **options: Any,
+    ) -> None:
+        super().__init__(robot, trajectory, parameters, **options)
+        m, k, n_p = robot.m, robot.k, self._p0.size
+        if adaptation is None:
+            adaptation = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
+        self.Lambda1 = _spd(Lambda1, m, "Lambda1")
+        self.K_d = _spd(K_d, m, "K_d")
+        adaptation = np.asarray(adaptation, dtype=float)
+        if adaptation.ndim <= 1:
+            diag = np.broadcast_to(adaptation, (n_p,)).astype(float)
+            _spd(diag, n_p, "adaptation gain Gamma^-1", semi=True)
+            self._gamma_inv: np.ndarray = diag
+        else:
+            self._gamma_inv = _spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
+        self.adapting = bool(np.any(self._gamma_inv))
+        self.Lambda2 = (
+            np.zeros((m, k)) if Lambda2 is None else as_matrix(Lambda2, (m, k), "Lambda2")
+        )
+        if isinstance(parameter_bounds, str):
+            if parameter_bounds != "physical":
+                raise InvalidInputError(
+                    "parameter_bounds must be 'physical', None or (lower, upper), got "
+                    f"{parameter_bounds!r}",
+                    name="parameter_bounds",
+                    expected=("physical", None, "(lower, upper)"),
+                    received=parameter_bounds,
+                )
+            parameter_bounds = default_parameter_bounds(robot)
+        if parameter_bounds is None:
+            self._bounds = None
+        else:
+            lo = as_vector(parameter_bounds[0], n_p, "parameter lower bounds", allow_inf=True)
+            hi = as_vector(parameter_bounds[1], n_p, "parameter upper bounds", allow_inf=True)
+            if np.any(lo > hi):
+                raise InvalidInputError(
+                    "parameter lower bounds above the upper ones at "
+                    f"{np.flatnonzero(lo > hi).tolist()}",
+                    name="parameter_bounds",
+                    expected="lower <= upper",
+                    received=(lo, hi),
+                )
+            if np.any(self._p0 < lo) or np.any(self._p0 > hi):
+                raise InvalidInputError(
+                    "the initial estimate lies outside the parameter bounds at "
+                    f"{np.flatnonzero((self._p0 < lo) | (self._p0 > hi)).tolist()}",
+                    name="parameters",
+                    expected="within bounds",
+                    received=self._p0,
+                )
+            self._bounds = (lo, hi)
+        Q1 = _spd(np.eye(m) if Q1 is None else Q1, m, "Q1")
+        Q2 = _spd(np.eye(k) if Q2 is None else Q2, k, "Q2")
+        # (30): P1 Lambda1 + Lambda1^T P1 = Q1; (31): P2 A_f + A_f^T P2 = -Q2
+        self.P1 = scipy.linalg.solve_continuous_lyapunov(self.Lambda1.T, Q1)
+        self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
+
+    def project(self, x: np.ndarray) -> np.ndarray:
+        """Project the estimates onto the parameter bounds."""
+        if self._bounds is not None:
+            n_p = self._p0.size
+            np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
+        return x
+
+    def _motion(self, state, ref, p_hat, e_f, e_f_dot):
+        theta, theta_dot = state.theta, state.theta_dot
+        e_m = theta - ref.position
+        e_m_dot = theta_dot - ref.velocity
+        v_r = ref.velocity - self.Lambda1 @ e_m + self.Lambda2 @ e_f
+        a_r = ref.acceleration - self.Lambda1 @ e_m_dot + self.Lambda2 @ e_f_dot
+        r = theta_dot - v_r
+        Y = state.regressor(v_r, a_r)
+        u = Y @ p_hat - self.K_d @ r
+        if not self.adapting:
+            p_dot = np.zeros_like(p_hat)
+        elif self._gamma_inv.ndim == 1:
+            p_dot = -self._gamma_inv * (Y.T @ r)
+        else:
+            p_dot = -self._gamma_inv @ (Y.T @ r)
+        return u, a_r, p_dot, e_m, r
+
+    def lyapunov(self, output: ControlOutput, M_bar: np.ndarray, p_true: np.ndarray) -> Lyapunov:
+        """The paper's V (29) for a step's output, with the TRUE M_bar and parameters.
+
+        Args:
+            output: A step's output (gives r, e_m, e_f, p_hat).
+            M_bar: The true reduced inertia at that state (m, m).
+            p_true: The true parameters (n_p,).
+        """
+        r, e_m, e_f = output.r, output.e_m, output.e_f
+        kinetic = 0.5 * float(r @ M_bar @ r)
+        if self.adapting:
+            p_err = output.p_hat - p_true
+            if self._gamma_inv.ndim == 1:
+                active = self._gamma_inv > 0
+                if not np.all(active):  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
+                    parameter = 0.5 * float(
+                        p_err[active] @ (p_err[active] / self._gamma_inv[active])
+                    )
+                else:
+                    parameter = 0.5 * float(p_err @ (p_err / self._gamma_inv))
+            else:
+                parameter = 0.5 * float(
+                    p_err @ np.linalg.lstsq(self._gamma_inv, p_err, rcond=None)[0]
+                )
+        else:
+            parameter = float("nan")
+        position = 0.5 * float(e_m @ self.P1 @ e_m)
+        force = 0.5 * float(e_f @ self.P2 @ e_f)
+        motion = kinetic + (0.0 if np.isnan(parameter) else parameter)
+        total = motion + position + force
+        return Lyapunov(kinetic, parameter, position, force, total, motion)
+
+
+class ComputedTorqueController(_HybridController):
+    r"""Computed torque in reduced coordinates, with the controller's parameters.
+
+    :math:`u = \bar Y(\theta, \dot\theta, \dot{\tilde\theta}, a)\hat p` with
+    :math:`a = \ddot{\tilde\theta}_d - K_v\dot e - K_p e`, i.e.
+    :math:`\bar M a + \bar C\dot{\tilde\theta} + \bar N`: with the exact parameters the
+    error obeys :math:`\ddot e + K_v\dot e + K_p e = 0`. The force law and the
+    redistribution are those of :class:`AdaptiveHybridController`.
+
+    Args:
+        robot: The robot.
+        trajectory: Reference (size m).
+        parameters: The model's parameters (n_p,) (exact or wrong).
+        K_p: Stiffness (m, m) SPD [1/s^2]; default 400 (with K_v = 40: critically damped at
+            20 rad/s, the bandwidth of the adaptive law's default Lambda1).
+        K_v: Damping (m, m) SPD [1/s]; default 40.
+        **options: As for :class:`AdaptiveHybridController` (period, distribution...).
+    """
+
+    name = "computed_torque"
+
+    def __init__(
+        self,
+        robot: Robot,
+        trajectory: Trajectory,
+        parameters: np.ndarray | Sequence[float],
+        *,
+        K_p: Any = 400.0,
+        K_v: Any = 40.0,
+        **options: Any,
+    ) -> None:
+        super().__init__(robot, trajectory, parameters, **options)
+        self.K_p = _spd(K_p, robot.m, "K_p")
+        self.K_v = _spd(K_v, robot.m, "K_v")
+
+    def _motion(self, state, ref, p_hat, e_f, e_f_dot):
+        e_m = state.theta - ref.position
+        e_m_dot = state.theta_dot - ref.velocity
+        a = ref.acceleration - self.K_v @ e_m_dot - self.K_p @ e_m
+        u = state.regressor(state.theta_dot, a) @ p_hat
+        return u, a, np.zeros_like(p_hat), e_m, np.zeros(0)
