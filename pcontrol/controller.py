@@ -101,8 +101,12 @@ def default_parameter_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 class ForceLaw:
     r"""The force part of the hybrid law (the paper's (23), realised through gamma).
 
-    The closure forces lambda (k,) [N] are filtered as in (21):
-    :math:`\dot e_f = A_f e_f + (\lambda - \lambda_d)`, :math:`A_f` Hurwitz; the command
+    The commandable part of the closure-force error is filtered as in (21):
+    :math:`\dot e_f = A_f e_f + P_c(\lambda - \lambda_d)`, :math:`A_f` Hurwitz, where
+    :math:`P_c` projects on the closure forces the actuators can change
+    (:attr:`pcontrol.State.commandable_forces`): the rest of lambda is the loops' reaction
+    to the motion, which no torque can change, and would only wind the filter up. The
+    command
     :math:`\lambda_c = \lambda_d - K_f e_f` enters the redistribution objective as
     :math:`\tfrac{\rho}{2}|\hat\lambda(\tau_a) - \lambda_c|^2`, where
     :math:`\hat\lambda(\tau_a) = (AA^T)^{-1}A(\hat h - S\tau_a)` is the model's prediction
@@ -381,7 +385,8 @@ class _HybridController:
             e_f_dot = np.zeros(robot.k)
         else:
             lam = as_vector(force, robot.k, "measured constraint force")
-            e_f_dot = cfg.A_f @ e_f + (lam - lam_d)
+            basis = state.commandable_forces
+            e_f_dot = cfg.A_f @ e_f + basis @ (basis.T @ (lam - lam_d))
         u, a_ref, p_dot, e_m, r = self._motion(state, ref, p_hat, e_f, e_f_dot)
         problem = self._problem(state, u, a_ref, p_hat, e_f, lam_d)
         result = cfg.distributor(problem)

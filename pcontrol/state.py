@@ -147,9 +147,33 @@ class State:
         return self.J_dot @ as_vector(w, self.robot.m, "w")
 
     @cached_property
+    def _J_a_svd(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return np.linalg.svd(self.J_a, full_matrices=True)
+
+    @cached_property
+    def actuation_null_space(self) -> np.ndarray:
+        """N_a (n_a, r): orthonormal basis of null(J_a^T), the internal-force directions."""
+        return self._J_a_svd[0][:, self.robot.m :]
+
+    @cached_property
+    def commandable_forces(self) -> np.ndarray:
+        r"""Orthonormal basis (k, r) of the closure forces the actuators can change.
+
+        tau_a -> tau_a + N_a gamma leaves the motion and changes lambda by
+        :math:`-(AA^T)^{-1}AS N_a\gamma` (formulation.md, "Force law"): the span of these
+        columns, orthonormalised.
+        """
+        if self.robot.r == 0:
+            return np.zeros((self.robot.k, 0))
+        D = np.linalg.solve(self.A @ self.A.T, self.A @ (self.robot.S @ self.actuation_null_space))
+        return np.linalg.qr(D)[0]
+
+    @cached_property
     def conditioning(self) -> Conditioning:
         """Condition numbers of A_d (parametrisation) and J_a (actuation)."""
-        return Conditioning(float(np.linalg.cond(self._A_d)), float(np.linalg.cond(self.J_a)))
+        sv = self._J_a_svd[1]
+        actuation = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+        return Conditioning(float(np.linalg.cond(self._A_d)), actuation)
 
     def check_singularity(self, thresholds: SingularityThresholds | None = None) -> Conditioning:
         """Warn near a singularity and raise at one.

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pcontrol import InvalidInputError
-from pcontrol.controller import AdaptiveHybridController, ComputedTorqueController
+from pcontrol.controller import AdaptiveHybridController, ComputedTorqueController, ForceLaw
 from pcontrol.parameters import perturb_parameters
 from pcontrol.simulation import Simulator, check_reference
 from pcontrol.trajectory import Sinusoid, paper_trajectory
@@ -172,3 +172,49 @@ def test_bad_simulation_input(plant):
     assert 0 < info.value.t < 3.0
     with pytest.raises(InvalidInputError, match="leaves the workspace"):
         Simulator(plant, AdaptiveHybridController(plant, far, plant.parameters)).run(3.0)
+
+
+def commandable_error(plant, res, desired):
+    """|B^T (lambda - lambda_d)| per instant, B the commandable closure-force directions."""
+    return np.array(
+        [
+            np.linalg.norm(plant.state(q).commandable_forces.T @ (lam - desired))
+            for q, lam in zip(res.q, res.multipliers, strict=True)
+        ]
+    )
+
+
+def test_internal_force_command_in_closed_loop(record_property):
+    """Exact model, continuous control: a preload command changes lambda, not the motion
+    (1e-9), and is tracked; under a 10 ms hold the internal torque leaks into the motion
+    between samples (J_a changes along the interval), which is reported."""
+    import pcontrol
+
+    plant = pcontrol.load_robot("redundant_2dof", torque_limits=100.0)
+    preload = np.array([2.0, 0.0, -1.0, 1.0])
+    runs = {}
+    for name, desired in (("none", np.zeros(4)), ("preload", preload)):
+        law = ForceLaw(desired=desired, weight=1e4)
+        ctrl = AdaptiveHybridController(
+            plant, paper_trajectory(), plant.parameters, period=1e-3, force_law=law
+        )
+        runs[name] = Simulator(plant, ctrl, continuous=True).run(0.5)
+    assert np.abs(runs["none"].theta - runs["preload"].theta).max() < 1e-9
+    assert np.abs(runs["none"].multipliers - runs["preload"].multipliers).max() > 0.5
+    target = np.mean(
+        [np.linalg.norm(plant.state(q).commandable_forces.T @ preload) for q in runs["preload"].q]
+    )
+    err = commandable_error(plant, runs["preload"], preload)
+    assert err.max() < 1e-3 * target
+    held = []
+    for desired in (np.zeros(4), preload):
+        ctrl = AdaptiveHybridController(
+            plant,
+            paper_trajectory(),
+            plant.parameters,
+            force_law=ForceLaw(desired=desired, weight=1e4),
+        )
+        held.append(Simulator(plant, ctrl).run(0.5))
+    leak = float(np.abs(held[0].theta - held[1].theta).max())
+    record_property("preload_motion_leak_10ms_hold_rad", leak)
+    assert 1e-9 < leak < 1e-3
