@@ -372,12 +372,7 @@ class _HybridController:
         cfg = self.cfg
         robot = cfg.robot
         conditioning = state.check_singularity(cfg.thresholds)
-        ref = cfg.trajectory(t)
-        ref = ReferenceSample(
-            as_vector(ref.position, robot.m, "reference position"),
-            as_vector(ref.velocity, robot.m, "reference velocity"),
-            as_vector(ref.acceleration, robot.m, "reference acceleration"),
-        )
+        ref = self._reference(t)
         n_p = self._p0.size
         p_hat, e_f = x[:n_p], x[n_p:]
         lam_d = cfg.force_law.desired_at(t, robot.k)
@@ -437,8 +432,41 @@ class _HybridController:
             G = scale * (L @ robot.S)
             g = scale * (L @ h_hat - lam_c)
         return DistributionProblem.build(
-            state.J_a, u, robot.torque_lower, robot.torque_upper, cfg.W, G, g
+            state.J_a,
+            u,
+            robot.torque_lower,
+            robot.torque_upper,
+            cfg.W,
+            G,
+            g,
+            svd=state.J_a_svd,
+            trusted=True,
         )
+
+    def _reference(self, t: float) -> ReferenceSample:
+        """The reference at t, checked: shapes (m,) and finite values."""
+        m = self.cfg.robot.m
+        ref = self.cfg.trajectory(t)
+        parts = [np.asarray(x, dtype=float) for x in ref]
+        if len(parts) != 3 or any(p.shape != (m,) for p in parts):
+            raise InvalidInputError(
+                f"the reference must give position, velocity and acceleration of shape ({m},), "
+                f"got {[p.shape for p in parts]}",
+                name="reference",
+                expected=(m,),
+                received=[p.shape for p in parts],
+            )
+        if not np.isfinite(np.concatenate(parts)).all():
+            names = ("position", "velocity", "acceleration")
+            bad = [n for n, p in zip(names, parts, strict=True) if not np.isfinite(p).all()]
+            raise InvalidInputError(
+                f"the reference {', '.join(bad)} at t = {t} contains NaN or inf",
+                name=f"reference {bad[0]}",
+                expected="finite values",
+                received=parts,
+                t=t,
+            )
+        return ReferenceSample(*parts)
 
 
 class AdaptiveHybridController(_HybridController):
@@ -554,7 +582,7 @@ class AdaptiveHybridController(_HybridController):
         v_r = ref.velocity - self.Lambda1 @ e_m + self.Lambda2 @ e_f
         a_r = ref.acceleration - self.Lambda1 @ e_m_dot + self.Lambda2 @ e_f_dot
         r = theta_dot - v_r
-        Y = state.regressor(v_r, a_r)
+        Y = state._regressor(v_r, a_r)
         u = Y @ p_hat - self.K_d @ r
         if not self.adapting:
             p_dot = np.zeros_like(p_hat)
@@ -636,5 +664,5 @@ class ComputedTorqueController(_HybridController):
         e_m = state.theta - ref.position
         e_m_dot = state.theta_dot - ref.velocity
         a = ref.acceleration - self.K_v @ e_m_dot - self.K_p @ e_m
-        u = state.regressor(state.theta_dot, a) @ p_hat
+        u = state._regressor(state.theta_dot, a) @ p_hat
         return u, a, np.zeros_like(p_hat), e_m, np.zeros(0)

@@ -310,6 +310,9 @@ class DistributionProblem:
         W: Any = None,
         G: Any = None,
         g: Any = None,
+        *,
+        svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+        trusted: bool = False,
     ) -> DistributionProblem:
         """Validate the inputs and build the problem.
 
@@ -323,6 +326,12 @@ class DistributionProblem:
                 vector a diagonal. Default I (the paper's 2-norm).
             G: Internal-force term (p, n_a); default none.
             g: Its target (p,); default zero when G is given.
+            svd: ``np.linalg.svd(J_a, full_matrices=True)`` if already computed (e.g. by
+                :class:`pcontrol.State` for its conditioning): it is not recomputed.
+            trusted: Skip the conversions and checks of the inputs (float arrays of the
+                right shapes, finite u, lower <= upper, W symmetric positive definite or
+                None): for callers that produced them, like the controllers. The rank of
+                J_a is still checked.
 
         Raises:
             InvalidInputError: Wrong shape, NaN (or inf where not allowed), lower > upper,
@@ -330,6 +339,8 @@ class DistributionProblem:
                 definite, J_a not of full column rank. The error carries ``name``,
                 ``expected`` and ``received``.
         """
+        if trusted:
+            return cls._trusted(J_a, u, lower, upper, W, G, g, svd)
         try:
             J_arr = J_a if isinstance(J_a, np.ndarray) else np.asarray(J_a, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -389,18 +400,8 @@ class DistributionProblem:
             G_arr = as_matrix(G_arr, G_arr.shape, "G")
             p = G_arr.shape[0]
             g_arr = np.zeros(p) if g is None else as_vector(g, p, "g")
-        svd = np.linalg.svd(J_arr, full_matrices=True)
-        sv = svd[1]
-        rank_tol = sv[0] * max(n_a, m) * _EPS
-        if not sv[-1] > rank_tol:
-            raise InvalidInputError(
-                f"redistribution: J_a ({n_a}, {m}) is not of full column rank "
-                f"(singular values {sv.tolist()}): the actuators cannot produce every "
-                "generalised force here (actuation singularity)",
-                name="J_a",
-                expected=f"rank {m}",
-                received=int(np.sum(sv > rank_tol)),
-            )
+        svd = np.linalg.svd(J_arr, full_matrices=True) if svd is None else svd
+        _check_rank(svd[1], n_a, m)
         for arr in (J_arr, u_arr, lower_arr, upper_arr, W_arr, G_arr, g_arr):
             arr.flags.writeable = False
         problem = cls(J_arr, u_arr, lower_arr, upper_arr, W_arr, G_arr, g_arr)
@@ -411,6 +412,23 @@ class DistributionProblem:
             (lower is not None and np.isfinite(lower_arr).any())
             or (upper is not None and np.isfinite(upper_arr).any())
         )
+        return problem
+
+    @classmethod
+    def _trusted(cls, J_a, u, lower, upper, W, G, g, svd) -> DistributionProblem:
+        """The problem from inputs the caller guarantees (see ``build(trusted=True)``)."""
+        n_a, m = J_a.shape
+        lower = np.full(n_a, -np.inf) if lower is None else lower
+        upper = np.full(n_a, np.inf) if upper is None else upper
+        plain = W is None and G is None
+        W = np.eye(n_a) if W is None else W
+        if G is None:
+            G, g = _NO_TERM[n_a] if n_a in _NO_TERM else _no_term(n_a)
+        svd = np.linalg.svd(J_a, full_matrices=True) if svd is None else svd
+        _check_rank(svd[1], n_a, m)
+        problem = cls(J_a, u, lower, upper, W, G, g)
+        problem.__dict__["_svd"] = svd
+        problem.__dict__["_plain"] = plain
         return problem
 
     # ------------------------------------------------------------------ sizes
@@ -535,6 +553,31 @@ class DistributionProblem:
             violation,
             method,
             solver,
+        )
+
+
+_NO_TERM: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _no_term(n_a: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (read-only, shared) empty internal-force term for n_a actuators."""
+    G, g = np.zeros((0, n_a)), np.zeros(0)
+    G.flags.writeable = g.flags.writeable = False
+    _NO_TERM[n_a] = (G, g)
+    return G, g
+
+
+def _check_rank(sv: np.ndarray, n_a: int, m: int) -> None:
+    """Raise when J_a (singular values ``sv``) is not of full column rank."""
+    rank_tol = sv[0] * max(n_a, m) * _EPS
+    if not sv[-1] > rank_tol:
+        raise InvalidInputError(
+            f"redistribution: J_a ({n_a}, {m}) is not of full column rank "
+            f"(singular values {sv.tolist()}): the actuators cannot produce every "
+            "generalised force here (actuation singularity)",
+            name="J_a",
+            expected=f"rank {m}",
+            received=int(np.sum(sv > rank_tol)),
         )
 
 

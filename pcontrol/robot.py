@@ -317,6 +317,7 @@ class Robot:
             _ClosureIndex(c, f1, f2, self._select_rows(c, f1, f2)) for c, f1, f2 in resolved
         )
         self._k = int(sum(ci.rows.size for ci in self._closures))
+        self._build_selectors()
         n = self._model.nv
         self._m = n - self._k
         if self._m < 1:
@@ -486,6 +487,35 @@ class Robot:
                 closure=c.name,
             )
         return keep
+
+    def _build_selectors(self) -> None:
+        """Signed row selectors: A = selector @ [J_f for each closure frame f] (internal).
+
+        One matrix product replaces per-closure differences and row picks: row i of A is
+        J_{f2}[row] - J_{f1}[row] of its closure, taken from the stacked LOCAL_WORLD_ALIGNED
+        frame Jacobians of the distinct closure frames.
+        """
+        frames: list[int] = []
+        for ci in self._closures:
+            for f in (ci.frame1, ci.frame2):
+                if f not in frames:
+                    frames.append(f)
+        selector = np.zeros((self._k, 6 * len(frames)))
+        positions = np.zeros((self._k, 3 * len(frames)))
+        row = 0
+        for ci in self._closures:
+            i1, i2 = frames.index(ci.frame1), frames.index(ci.frame2)
+            for r in ci.rows:
+                selector[row, 6 * i2 + r] += 1.0
+                selector[row, 6 * i1 + r] -= 1.0
+                if r < 3:
+                    positions[row, 3 * i2 + r] += 1.0
+                    positions[row, 3 * i1 + r] -= 1.0
+                row += 1
+        self._frame_ids = tuple(frames)
+        self._selector = selector
+        self._position_selector = positions
+        self._points_only = all(ci.closure.kind == "point" for ci in self._closures)
 
     def _frame_pair_jacobian(self, data: pin.Data, f1: int, f2: int) -> np.ndarray:
         lwa = pin.LOCAL_WORLD_ALIGNED
@@ -785,6 +815,11 @@ class Robot:
         ``data`` must hold frame placements for the configuration of interest
         (``pin.forwardKinematics`` + ``pin.updateFramePlacements``).
         """
+        if self._points_only:
+            oMf = data.oMf
+            return self._position_selector @ np.concatenate(
+                [oMf[f].translation for f in self._frame_ids]
+            )
         parts = []
         for ci in self._closures:
             m1, m2 = data.oMf[ci.frame1], data.oMf[ci.frame2]
@@ -802,25 +837,16 @@ class Robot:
         ``data`` must hold joint Jacobians and frame placements (``pin.computeJointJacobians``
         + ``pin.updateFramePlacements``).
         """
-        return np.concatenate(
-            [
-                self._frame_pair_jacobian(data, ci.frame1, ci.frame2)[ci.rows]
-                for ci in self._closures
-            ]
+        model, lwa = self._model, pin.LOCAL_WORLD_ALIGNED
+        return self._selector @ np.vstack(
+            [pin.getFrameJacobian(model, data, f, lwa) for f in self._frame_ids]
         )
 
     def closure_jacobian_time_variation(self, data: pin.Data) -> np.ndarray:
         """Selected dA/dt (k, n) from ``data`` after ``pin.computeJointJacobiansTimeVariation``."""
-        lwa = pin.LOCAL_WORLD_ALIGNED
-        model = self._model
-        return np.concatenate(
-            [
-                (
-                    pin.getFrameJacobianTimeVariation(model, data, ci.frame2, lwa)
-                    - pin.getFrameJacobianTimeVariation(model, data, ci.frame1, lwa)
-                )[ci.rows]
-                for ci in self._closures
-            ]
+        model, lwa = self._model, pin.LOCAL_WORLD_ALIGNED
+        return self._selector @ np.vstack(
+            [pin.getFrameJacobianTimeVariation(model, data, f, lwa) for f in self._frame_ids]
         )
 
     def residual(self, q: np.ndarray | Sequence[float]) -> np.ndarray:

@@ -147,13 +147,17 @@ class State:
         return self.J_dot @ as_vector(w, self.robot.m, "w")
 
     @cached_property
-    def _J_a_svd(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def J_a_svd(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``np.linalg.svd(J_a, full_matrices=True)``: (U (n_a, n_a), S (m,), V^T (m, m)).
+
+        Shared by the conditioning, the internal-force directions and the redistribution.
+        """
         return np.linalg.svd(self.J_a, full_matrices=True)
 
     @cached_property
     def actuation_null_space(self) -> np.ndarray:
         """N_a (n_a, r): orthonormal basis of null(J_a^T), the internal-force directions."""
-        return self._J_a_svd[0][:, self.robot.m :]
+        return self.J_a_svd[0][:, self.robot.m :]
 
     @cached_property
     def commandable_forces(self) -> np.ndarray:
@@ -163,17 +167,24 @@ class State:
         :math:`-(AA^T)^{-1}AS N_a\gamma` (formulation.md, "Force law"): the span of these
         columns, orthonormalised.
         """
-        if self.robot.r == 0:
-            return np.zeros((self.robot.k, 0))
-        D = np.linalg.solve(self.A @ self.A.T, self.A @ (self.robot.S @ self.actuation_null_space))
+        robot = self.robot
+        if robot.r == 0:
+            return np.zeros((robot.k, 0))
+        A = self.A
+        D = np.linalg.solve(A @ A.T, A[:, robot.idx_a] @ self.actuation_null_space)
+        if robot.r == 1:
+            return D / np.sqrt(D[:, 0] @ D[:, 0])
         return np.linalg.qr(D)[0]
 
     @cached_property
     def conditioning(self) -> Conditioning:
         """Condition numbers of A_d (parametrisation) and J_a (actuation)."""
-        sv = self._J_a_svd[1]
-        actuation = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
-        return Conditioning(float(np.linalg.cond(self._A_d)), actuation)
+        sd = np.linalg.svd(self._A_d, compute_uv=False)
+        sa = self.J_a_svd[1]
+        return Conditioning(
+            float(sd[0] / sd[-1]) if sd[-1] > 0 else float("inf"),
+            float(sa[0] / sa[-1]) if sa[-1] > 0 else float("inf"),
+        )
 
     def check_singularity(self, thresholds: SingularityThresholds | None = None) -> Conditioning:
         """Warn near a singularity and raise at one.
@@ -298,18 +309,19 @@ class State:
             w: Velocity multiplying C (n,).
             a: Acceleration multiplying M (n,).
         """
-        model, data, q, v = self.robot.model, self._data, self.q, self.v
         n = self.robot.n
         w = as_vector(w, n, "w")
         a = as_vector(a, n, "a")
-        zero = np.zeros(n)
+        return np.hstack([self._body_regressor(w, a), np.diag(a)])
+
+    def _body_regressor(self, w: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """The 10-per-body columns of :meth:`regressor_full` (n, 10 n_bodies), unchecked."""
+        model, data, q, v = self.robot.model, self._data, self.q, self.v
+        zero = np.zeros(self.robot.n)
         Y = np.array(pin.computeJointTorqueRegressor(model, data, q, zero, a))
-        if np.any(w):
-            Y += 0.25 * (
-                pin.computeJointTorqueRegressor(model, data, q, v + w, zero)
-                - pin.computeJointTorqueRegressor(model, data, q, v - w, zero)
-            )
-        return np.hstack([Y, np.diag(a)])
+        Y += 0.25 * pin.computeJointTorqueRegressor(model, data, q, v + w, zero)
+        Y -= 0.25 * pin.computeJointTorqueRegressor(model, data, q, v - w, zero)
+        return Y
 
     def regressor(self, v_r: np.ndarray, a_r: np.ndarray) -> np.ndarray:
         r"""Reduced Slotine-Li regressor :math:`\bar Y` (m, n_p) (formulation.md).
@@ -322,6 +334,11 @@ class State:
             a_r: Its derivative (m,).
         """
         m = self.robot.m
-        v_r = as_vector(v_r, m, "v_r")
-        a_r = as_vector(a_r, m, "a_r")
-        return self.J.T @ self.regressor_full(self.J @ v_r, self.J @ a_r + self.J_dot @ v_r)
+        return self._regressor(as_vector(v_r, m, "v_r"), as_vector(a_r, m, "a_r"))
+
+    def _regressor(self, v_r: np.ndarray, a_r: np.ndarray) -> np.ndarray:
+        """:meth:`regressor` without input checks (the controllers' path)."""
+        J = self.J
+        a = J @ a_r + self.J_dot @ v_r
+        JT = J.T
+        return np.hstack([JT @ self._body_regressor(J @ v_r, a), JT * a])
