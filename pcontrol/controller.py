@@ -47,6 +47,7 @@ from .validation import as_matrix, as_vector
 
 __all__ = [
     "DEFAULT_ADAPTATION",
+    "DEFAULT_DAMPING_RATE",
     "AdaptiveHybridController",
     "ComputedTorqueController",
     "ControlEvaluation",
@@ -59,6 +60,9 @@ __all__ = [
 
 DEFAULT_ADAPTATION = 20.0
 """Default relative adaptation rate gamma: Gamma^-1 = gamma * diag(parameter_scales**2)."""
+
+DEFAULT_DAMPING_RATE = 40.0
+"""Default K_d = rate * M_bar(home) [1/s]: the sliding variable decays at this rate."""
 
 
 def _spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
@@ -478,7 +482,9 @@ class AdaptiveHybridController(_HybridController):
         parameters: Initial estimate p_hat(0) (n_p,), e.g. a perturbed
             ``robot.parameters``.
         Lambda1: Sliding-surface gain (m, m) SPD, or scalar/diagonal [1/s]; default 20.
-        K_d: Damping gain (m, m) SPD [N m s/rad]; default 2.
+        K_d: Damping gain (m, m) SPD [N m s/rad]. Default ``"auto"``:
+            ``DEFAULT_DAMPING_RATE * M_bar`` with the initial estimate's M_bar at the home
+            pose, a uniform rate (40 1/s) of the sliding variable whatever the robot's size.
         adaptation: Gamma^-1 (n_p, n_p) positive semi-definite, or scalar/diagonal;
             0 turns adaptation off (the "augmented PD" baseline). Default
             ``20 * parameter_scales(model, parameters)**2``: every parameter adapted at the
@@ -505,7 +511,7 @@ class AdaptiveHybridController(_HybridController):
         parameters: np.ndarray | Sequence[float],
         *,
         Lambda1: Any = 20.0,
-        K_d: Any = 2.0,
+        K_d: Any = "auto",
         adaptation: Any = None,
         Lambda2: Any = None,
         parameter_bounds: tuple[np.ndarray, np.ndarray] | str | None = "physical",
@@ -518,6 +524,8 @@ class AdaptiveHybridController(_HybridController):
         if adaptation is None:
             adaptation = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
         self.Lambda1 = _spd(Lambda1, m, "Lambda1")
+        if isinstance(K_d, str) and K_d == "auto":
+            K_d = DEFAULT_DAMPING_RATE * robot.with_parameters(self._p0).state(robot.home).M_bar
         self.K_d = _spd(K_d, m, "K_d")
         adaptation = np.asarray(adaptation, dtype=float)
         if adaptation.ndim <= 1:

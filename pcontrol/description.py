@@ -41,13 +41,18 @@ Elements of ``pcontrol:closed_chain``:
 ``variant`` (zero or more)
     ``name``; any of ``gravity`` (``xyz`` form) and ``effort`` (symmetric limits on every
     actuator): a named modification chosen with ``load_robot(..., variant=name)``.
+``reference`` (optional)
+    ``amplitude`` and ``frequency`` (m values each) [rad or m, rad/s]: sinusoids of the
+    independent coordinates about the home pose, a demonstration trajectory inside the
+    workspace (:meth:`pcontrol.Robot.reference_trajectory`).
 
 MJCF files load through ``pin.buildModelAndConstraintsFromMJCF``: ``<equality><connect>``
 elements become point closures; actuation comes from ``<actuator><motor joint=...>``
 (limits ``forcerange`` if given, else ``ctrlrange`` x ``gear``), the home pose from
 ``<keyframe><key name="home" qpos=...>``, the independent coordinates from
-``<custom><text name="pcontrol:independent" data="..."/>``, gravity from
-``<option gravity>``. MuJoCo defines a connect's second anchor at the model's reference
+``<custom><text name="pcontrol:independent" data="..."/>``, the demonstration trajectory
+from ``<custom><numeric name="pcontrol:reference_amplitude" data="..."/>`` (and
+``pcontrol:reference_frequency``), gravity from ``<option gravity>``. MuJoCo defines a connect's second anchor at the model's reference
 pose (qpos0, the joints' ``ref`` values); Pinocchio 4.1 honours ``ref`` the same way, so
 joint positions mean what they mean in MuJoCo (checked by the tests against the URDF).
 """
@@ -70,7 +75,7 @@ __all__ = ["SPEC_NAMESPACE", "bundled_robots", "load_robot", "robot_directory"]
 
 SPEC_NAMESPACE = "https://pcontrol.readthedocs.io/closed-chain/1"
 _NS = f"{{{SPEC_NAMESPACE}}}"
-_SPEC_ELEMENTS = ("loop", "actuator", "independent", "gravity", "home", "variant")
+_SPEC_ELEMENTS = ("loop", "actuator", "independent", "gravity", "home", "variant", "reference")
 _URDF_SUFFIXES = (".urdf",)
 _MJCF_SUFFIXES = (".xml", ".mjcf")
 
@@ -348,6 +353,12 @@ def _read_urdf(path: Path) -> dict[str, Any]:
             _required(j, "name", path): float(_floats(j, "position", path, 1)[0])
             for j in home[0].findall(f"{_NS}joint")
         }
+    reference = chain.findall(f"{_NS}reference")
+    if reference:
+        spec["reference"] = (
+            _floats(reference[0], "amplitude", path),
+            _floats(reference[0], "frequency", path),
+        )
     variants: dict[str, dict[str, Any]] = {}
     for el in chain.findall(f"{_NS}variant"):
         changes: dict[str, Any] = {}
@@ -428,6 +439,13 @@ def _read_mjcf(path: Path) -> dict[str, Any]:
     for text in root.findall("custom/text"):
         if text.get("name") == "pcontrol:independent":
             spec["independent_joints"] = tuple(_required(text, "data", path).split())
+    for numeric in root.findall("custom/numeric"):
+        if numeric.get("name") in ("pcontrol:reference_amplitude", "pcontrol:reference_frequency"):
+            key = numeric.get("name").split("_", 1)[1]
+            spec.setdefault("_reference", {})[key] = _floats(numeric, "data", path)
+    if "_reference" in spec:
+        ref = spec.pop("_reference")
+        spec["reference"] = (ref.get("amplitude"), ref.get("frequency"))
     return spec
 
 

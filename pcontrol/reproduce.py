@@ -71,7 +71,7 @@ class PaperScenario:
     gains: dict[str, Any] = field(
         default_factory=lambda: {
             "Lambda1": 20.0,
-            "K_d": 2.0,
+            "K_d": "auto",  # DEFAULT_DAMPING_RATE x M_bar(home) of the controller's model
             "adaptation": None,  # DEFAULT_ADAPTATION x parameter_scales**2
             "K_p": 400.0,
             "K_v": 40.0,

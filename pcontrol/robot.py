@@ -46,6 +46,7 @@ from .errors import (
     UnknownNameError,
 )
 from .parameters import model_parameters, parameter_names, set_model_parameters
+from .trajectory import Sinusoid
 from .validation import as_vector
 
 if TYPE_CHECKING:
@@ -225,6 +226,9 @@ class Robot:
         singularity: Thresholds for singularity warnings and errors.
         source: Where the robot was loaded from (for messages).
         variants: Names of the variants its description offers (for ``pcontrol info``).
+        reference: ``(amplitude, frequency)`` (m,) each [rad or m, rad/s] of the robot's
+            demonstration trajectory, sinusoids about the home pose
+            (:meth:`reference_trajectory`); default 0.05 and 2, 3, 5, 7, ... rad/s.
 
     Raises:
         RobotDescriptionError: On unknown names, closures between frames of one body,
@@ -251,6 +255,7 @@ class Robot:
         singularity: SingularityThresholds | None = None,
         source: str | None = None,
         variants: Sequence[str] = (),
+        reference: tuple[Sequence[float], Sequence[float]] | None = None,
     ) -> None:
         self._model = pin.Model(model)
         self._name = name or model.name or "robot"
@@ -391,6 +396,13 @@ class Robot:
         q0[self._qidx_i] = q_guess[self._qidx_i]
         self._home = self.assemble(q_guess[self._qidx_i], guess=q0).q
         self._home.setflags(write=False)
+        if reference is None:
+            primes = (2.0, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0, 31.0, 37.0)
+            reference = (np.full(self._m, 0.05), np.resize(np.array(primes), self._m))
+        self._reference = (
+            as_vector(reference[0], self._m, "reference amplitude"),
+            as_vector(reference[1], self._m, "reference frequency"),
+        )
         self._pin_constraints = self._build_pinocchio_constraints()
 
     # ------------------------------------------------------------------ construction
@@ -725,6 +737,13 @@ class Robot:
         """The assembled home configuration (nq,) (read-only)."""
         return self._home
 
+    def reference_trajectory(self) -> Sinusoid:
+        """The robot's demonstration trajectory: sinusoids of the independent coordinates
+        about the home pose, inside the workspace (amplitudes and frequencies from the
+        description; the seed robot's is the paper's section 5 trajectory)."""
+        amplitude, frequency = self._reference
+        return Sinusoid(self._home[self._qidx_i], amplitude, frequency)
+
     @property
     def singularity(self) -> SingularityThresholds:
         """Thresholds used for singularity warnings and errors."""
@@ -779,6 +798,7 @@ class Robot:
             singularity=self._singularity,
             source=self._source,
             variants=self._variants,
+            reference=self._reference,
         )
         kwargs.update(changes)
         model = kwargs.pop("model")

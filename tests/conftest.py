@@ -7,17 +7,28 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+from robot_settings import settings_for
+
 import pcontrol
 from pcontrol import Robot, State
 
-# (bundled name, format, variant): the URDF, its MJCF twin, and the vertical variant whose
-# in-plane gravity exercises the gravity terms.
-ROBOT_CASES = [
-    ("redundant_2dof", "urdf", None),
-    ("redundant_2dof", "mjcf", None),
-    ("redundant_2dof", "urdf", "vertical"),
-]
+
+def _robot_cases() -> list[tuple[str, str, str | None]]:
+    """(bundled name, format, variant): every bundled robot in every format it ships in,
+    plus the seed robot's vertical variant, whose in-plane gravity exercises the gravity
+    terms. A robot added to urdf/ joins every parametrised test by itself."""
+    cases = [
+        (name, fmt, None)
+        for name, formats in sorted(pcontrol.bundled_robots().items())
+        for fmt in sorted(formats)
+    ]
+    return [*cases, ("redundant_2dof", "urdf", "vertical")]
+
+
+ROBOT_CASES = _robot_cases()
 ROBOT_IDS = [f"{n}-{f}" + (f"-{v}" if v else "") for n, f, v in ROBOT_CASES]
+SEED_CASES = [case for case in ROBOT_CASES if case[0] == "redundant_2dof"]
+SEED_IDS = [f"{n}-{f}" + (f"-{v}" if v else "") for n, f, v in SEED_CASES]
 
 # Finite differences: a 4th-order central difference with h = 5e-4 has a truncation error
 # ~ h^4 |f^(5)| / 30 (1e-11 for |f^(5)| ~ 1e4, as for J of the seed robot) and a rounding
@@ -36,6 +47,14 @@ def assert_fd_close(fd: np.ndarray, exact: np.ndarray, tol: float = FD_TOL) -> N
 
 @pytest.fixture(scope="session", params=ROBOT_CASES, ids=ROBOT_IDS)
 def robot(request) -> Robot:
+    """Every bundled robot (every format), and the seed robot's vertical variant."""
+    name, fmt, variant = request.param
+    return pcontrol.load_robot(name, format=fmt, variant=variant)
+
+
+@pytest.fixture(scope="session", params=SEED_CASES, ids=SEED_IDS)
+def seed_variant(request) -> Robot:
+    """The paper's robot in each of its descriptions (URDF, MJCF, vertical variant)."""
     name, fmt, variant = request.param
     return pcontrol.load_robot(name, format=fmt, variant=variant)
 
@@ -61,9 +80,13 @@ def walk_to(robot: Robot, theta: np.ndarray, steps: int = 10) -> np.ndarray:
 
 
 def reachable_states(
-    robot: Robot, rng: np.random.Generator, count: int = 5, spread: float = 0.2
+    robot: Robot, rng: np.random.Generator, count: int = 5, spread: float | None = None
 ) -> list[State]:
-    """Random states on the closure manifold near the home pose, with random velocities."""
+    """Random states on the closure manifold near the home pose, with random velocities.
+
+    ``spread`` [rad or m] defaults to the robot's setting (tests/robot_settings.py).
+    """
+    spread = settings_for(robot.name)["spread"] if spread is None else spread
     states = []
     for _ in range(count):
         theta = robot.home[robot.qidx_i] + rng.uniform(-spread, spread, robot.m)

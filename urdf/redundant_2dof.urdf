@@ -185,5 +185,7 @@
       <pcontrol:joint name="phi3" position="1.3868"/>
     </pcontrol:home>
     <pcontrol:variant name="vertical" gravity="0 -9.81 0" effort="5.0"/>
+    <!-- the paper's section 5 trajectory: theta1 = 1 + 0.2 sin 5t, theta2 = 2 + 0.2 sin 8t -->
+    <pcontrol:reference amplitude="0.2 0.2" frequency="5 8"/>
   </pcontrol:closed_chain>
 </robot>

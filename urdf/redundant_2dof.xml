@@ -64,5 +64,8 @@
   </keyframe>
   <custom>
     <text name="pcontrol:independent" data="theta1 theta2"/>
+    <!-- the paper's section 5 trajectory about the home pose -->
+    <numeric name="pcontrol:reference_amplitude" data="0.2 0.2"/>
+    <numeric name="pcontrol:reference_frequency" data="5 8"/>
   </custom>
 </mujoco>
