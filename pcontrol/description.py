@@ -52,9 +52,10 @@ elements become point closures; actuation comes from ``<actuator><motor joint=..
 ``<keyframe><key name="home" qpos=...>``, the independent coordinates from
 ``<custom><text name="pcontrol:independent" data="..."/>``, the demonstration trajectory
 from ``<custom><numeric name="pcontrol:reference_amplitude" data="..."/>`` (and
-``pcontrol:reference_frequency``), gravity from ``<option gravity>``. MuJoCo defines a connect's second anchor at the model's reference
-pose (qpos0, the joints' ``ref`` values); Pinocchio 4.1 honours ``ref`` the same way, so
-joint positions mean what they mean in MuJoCo (checked by the tests against the URDF).
+``pcontrol:reference_frequency``), gravity from ``<option gravity>``. MuJoCo defines a
+connect's second anchor at the model's reference pose (qpos0, the joints' ``ref``
+values); Pinocchio 4.1 honours ``ref`` the same way, so joint positions mean what they
+mean in MuJoCo (checked by the tests against the URDF).
 """
 
 from __future__ import annotations

@@ -738,9 +738,12 @@ class Robot:
         return self._home
 
     def reference_trajectory(self) -> Sinusoid:
-        """The robot's demonstration trajectory: sinusoids of the independent coordinates
-        about the home pose, inside the workspace (amplitudes and frequencies from the
-        description; the seed robot's is the paper's section 5 trajectory)."""
+        """The robot's demonstration trajectory, inside its workspace.
+
+        Sinusoids of the independent coordinates about the home pose, amplitudes and
+        frequencies from the description (the seed robot's is the paper's section 5
+        trajectory).
+        """
         amplitude, frequency = self._reference
         return Sinusoid(self._home[self._qidx_i], amplitude, frequency)
 

@@ -7,10 +7,10 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from robot_settings import settings_for
-
 import pcontrol
 from pcontrol import Robot, State
+
+from robot_settings import settings_for
 
 
 def _robot_cases() -> list[tuple[str, str, str | None]]:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import reachable_states
 
 from pcontrol import InvalidInputError, SolverNotInstalledError, forward_dynamics
 from pcontrol.controller import (
@@ -16,6 +15,8 @@ from pcontrol.controller import (
 from pcontrol.dynamics import PinocchioConstraintSolver
 from pcontrol.parameters import perturb_parameters
 from pcontrol.trajectory import ReferenceSample, Sinusoid, paper_trajectory
+
+from conftest import reachable_states
 
 
 class Fixed:

@@ -6,11 +6,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
-from conftest import reachable_states
 
 import pcontrol
 from pcontrol import LoopClosureError, RobotDescriptionError, UnknownNameError, load_robot
 from pcontrol.description import robot_directory
+
+from conftest import reachable_states
 
 URDF = robot_directory() / "redundant_2dof.urdf"
 

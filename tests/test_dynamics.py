@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import reachable_states
 
 from pcontrol import InvalidInputError, PinocchioConstraintSolver, forward_dynamics
+
+from conftest import reachable_states
 
 
 @pytest.fixture

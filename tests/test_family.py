@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from pcontrol import AdaptiveHybridController, Simulator, perturb_parameters
+
 from conftest import reachable_states
 from robot_settings import settings_for
-
-from pcontrol import AdaptiveHybridController, Simulator, perturb_parameters
 
 
 def test_home_is_assembled_and_regular(robot):

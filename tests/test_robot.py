@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import walk_to
 
 import pcontrol
 from pcontrol import (
@@ -21,6 +20,8 @@ from pcontrol import (
     UnknownNameError,
 )
 
+from conftest import walk_to
+
 
 def paper_theta(t):
     """The paper's section 5 trajectory [rad]."""
@@ -28,46 +29,37 @@ def paper_theta(t):
 
 
 def test_dimensions(seed_variant):
-    assert (seed_variant.n, seed_variant.k, seed_variant.m, seed_variant.n_a, seed_variant.r) == (
-        6,
-        4,
-        2,
-        3,
-        1,
-    )
-    assert seed_variant.joint_names == ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
-    assert seed_variant.actuated_joints == ("theta1", "theta2", "theta3")
-    assert seed_variant.independent_joints == ("theta1", "theta2")
-    assert seed_variant.idx_i.tolist() == [0, 2]
-    assert seed_variant.idx_d.tolist() == [1, 3, 4, 5]
-    assert seed_variant.closure_rows == (("x", "y"), ("x", "y"))
-    assert seed_variant.S.shape == (6, 3)
-    assert np.array_equal(seed_variant.S.T @ np.arange(6.0), [0.0, 2.0, 4.0])
-    assert np.allclose(
-        np.asarray(seed_variant.model.armature)[seed_variant.idx_a], 0.002, rtol=0, atol=0
-    )
+    r = seed_variant
+    assert (r.n, r.k, r.m, r.n_a, r.r) == (6, 4, 2, 3, 1)
+    assert r.joint_names == ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
+    assert r.actuated_joints == ("theta1", "theta2", "theta3")
+    assert r.independent_joints == ("theta1", "theta2")
+    assert r.idx_i.tolist() == [0, 2]
+    assert r.idx_d.tolist() == [1, 3, 4, 5]
+    assert r.closure_rows == (("x", "y"), ("x", "y"))
+    assert r.S.shape == (6, 3)
+    assert np.array_equal(r.S.T @ np.arange(6.0), [0.0, 2.0, 4.0])
+    assert np.array_equal(np.asarray(r.model.armature)[r.idx_a], [0.002] * 3)
 
 
 def test_limits_and_gravity_variants(seed_variant):
-    vertical = seed_variant.gravity[1] != 0
+    r = seed_variant
+    vertical = r.gravity[1] != 0
     expected = 5.0 if vertical else 1.0
-    assert np.array_equal(seed_variant.torque_upper, [expected] * 3)
-    assert np.array_equal(seed_variant.torque_lower, [-expected] * 3)
-    assert np.allclose(
-        seed_variant.gravity, [0, -9.81, 0] if vertical else [0, 0, -9.81], rtol=0, atol=0
-    )
+    assert np.array_equal(r.torque_upper, [expected] * 3)
+    assert np.array_equal(r.torque_lower, [-expected] * 3)
+    assert np.array_equal(r.gravity, [0, -9.81, 0] if vertical else [0, 0, -9.81])
 
 
 def test_home_pose_and_assembly_mode(seed_variant):
     """At theta = (1, 2) the end effector is the LOWER circle intersection (0.259, -0.007)."""
-    assert np.abs(seed_variant.residual(seed_variant.home)).max() < 1e-12
-    assert np.array_equal(seed_variant.home[seed_variant.qidx_i], [1.0, 2.0])
-    tip = seed_variant.frame_placement(seed_variant.home, "tip1").translation
+    r = seed_variant
+    assert np.abs(r.residual(r.home)).max() < 1e-12
+    assert np.array_equal(r.home[r.qidx_i], [1.0, 2.0])
+    tip = r.frame_placement(r.home, "tip1").translation
     assert np.allclose(tip[:2], [0.2587, -0.0069], atol=5e-5)
     # the two intersections of the distal circles of legs 1 and 2: ours is the lower one
-    e1 = seed_variant.frame_placement(seed_variant.home, "proximal1").translation[
-        :2
-    ] + 0.25 * np.array([np.cos(1), np.sin(1)])
+    e1 = 0.25 * np.array([np.cos(1), np.sin(1)])
     e2 = np.array([0.45, 0]) + 0.25 * np.array([np.cos(2), np.sin(2)])
     mid, d = (e1 + e2) / 2, np.linalg.norm(e2 - e1)
     perp = np.array([-(e2 - e1)[1], (e2 - e1)[0]]) / d
@@ -95,12 +87,13 @@ def test_conditioning_along_the_paper_trajectory(seed_robot):
 
 def test_assembly_at_random_reachable_poses(seed_variant, rng):
     """Residual < 1e-12 at random reachable poses, in few Newton iterations when warm."""
+    r = seed_variant
     for _ in range(20):
-        theta = seed_variant.home[seed_variant.qidx_i] + rng.uniform(-0.3, 0.3, 2)
-        q = walk_to(seed_variant, theta)
-        assert np.abs(seed_variant.residual(q)).max() < 1e-12
-        assert np.array_equal(q[seed_variant.qidx_i], theta)
-        warm = seed_variant.assemble(theta + 1e-3, guess=q)
+        theta = r.home[r.qidx_i] + rng.uniform(-0.3, 0.3, 2)
+        q = walk_to(r, theta)
+        assert np.abs(r.residual(q)).max() < 1e-12
+        assert np.array_equal(q[r.qidx_i], theta)
+        warm = r.assemble(theta + 1e-3, guess=q)
         assert warm.residual < 1e-12
         assert warm.iterations <= 4
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import along_manifold, assert_fd_close, central_difference, reachable_states
 
 from pcontrol import InvalidInputError
+
+from conftest import along_manifold, assert_fd_close, central_difference, reachable_states
 
 
 @pytest.fixture

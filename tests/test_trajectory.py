@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import central_difference
 
 from pcontrol import InvalidInputError
 from pcontrol.trajectory import (
@@ -14,6 +13,8 @@ from pcontrol.trajectory import (
     Trajectory,
     paper_trajectory,
 )
+
+from conftest import central_difference
 
 
 def check_derivatives(traj, times, tol=1e-8):
