@@ -84,6 +84,27 @@ def _spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
     return mat
 
 
+def _check_distributor(distributor: Any, options: dict | None) -> Any:
+    """A user's distributor object: callable on a DistributionProblem, with a name."""
+    if options:
+        raise InvalidInputError(
+            "distribution_options go with a distribution name, not a distributor object",
+            name="distribution_options",
+            expected=None,
+            received=options,
+        )
+    if not callable(distributor) or not isinstance(getattr(distributor, "name", None), str):
+        raise InvalidInputError(
+            "distribution must be a name ('min_norm', 'exact_bounded', 'qp') or an object "
+            "with a str attribute 'name' called with a DistributionProblem and returning a "
+            f"Distribution, got {distributor!r}",
+            name="distribution",
+            expected=("min_norm", "exact_bounded", "qp", "a distributor"),
+            received=distributor,
+        )
+    return distributor
+
+
 def default_parameter_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """Bounds that keep estimates physical: masses, diagonal inertias, armatures >= 0.
 
@@ -231,7 +252,7 @@ class _HybridController:
         parameters: np.ndarray | Sequence[float],
         *,
         period: float = 0.01,
-        distribution: str = "min_norm",
+        distribution: Any = "min_norm",
         distribution_options: dict | None = None,
         torque_weight: Any = None,
         force_law: ForceLaw | None = None,
@@ -288,8 +309,12 @@ class _HybridController:
             trajectory=trajectory,
             period=period,
             thresholds=singularity or robot.singularity,
-            distribution_name=distribution,
-            distributor=make_distributor(distribution, **(distribution_options or {})),
+            distribution_name=distribution if isinstance(distribution, str) else distribution.name,
+            distributor=(
+                make_distributor(distribution, **(distribution_options or {}))
+                if isinstance(distribution, str)
+                else _check_distributor(distribution, distribution_options)
+            ),
             W=None if torque_weight is None else _spd(torque_weight, robot.n_a, "torque_weight"),
             force_law=force_law,
             A_f=A_f,
@@ -494,8 +519,11 @@ class AdaptiveHybridController(_HybridController):
             after each update; default :func:`default_parameter_bounds`; ``None`` for none.
         Q1, Q2: Right-hand sides of the Lyapunov equations (30), (31) for P1, P2 (default I).
         period: Sampling period [s] (the adaptation is integrated with it).
-        distribution: ``"min_norm"``, ``"exact_bounded"`` or ``"qp"``.
-        distribution_options: Passed to the distributor (e.g. ``{"solver": "proxqp"}``).
+        distribution: ``"min_norm"``, ``"exact_bounded"`` or ``"qp"``, or a distributor
+            object (e.g. ``pcontrol.InPlaceOSQP()``: callable on a
+            :class:`~pcontrol.DistributionProblem`, with a ``name``).
+        distribution_options: Passed to :func:`~pcontrol.make_distributor` with a name
+            (e.g. ``{"solver": "proxqp"}`` or ``{"in_place": True}``).
         torque_weight: W (n_a, n_a) SPD in 1/2 tau_a^T W tau_a; default I.
         force_law: The force law; default :class:`ForceLaw` () (minimum-norm torques).
         singularity: Thresholds (default the robot's).
