@@ -291,6 +291,10 @@ class DistributionProblem:
         W: Torque weight (n_a, n_a), symmetric positive definite.
         G: Internal-force term matrix (p, n_a) (p = 0: no term).
         g: Its target (p,).
+        motion_weight: L (m, m), or a function returning it, or None (identity): the
+            fallback minimises :math:`|L(J_a^T\tau - u)|` when no torque within the limits
+            realises u. With :math:`L = \bar M^{-1}` it minimises the ACCELERATION error
+            (what the controllers pass); only evaluated when the fallback runs.
     """
 
     J_a: np.ndarray
@@ -300,6 +304,7 @@ class DistributionProblem:
     W: np.ndarray
     G: np.ndarray
     g: np.ndarray
+    motion_weight: Any = None
 
     @classmethod
     def build(
@@ -314,6 +319,7 @@ class DistributionProblem:
         *,
         svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
         trusted: bool = False,
+        motion_weight: Any = None,
     ) -> DistributionProblem:
         """Validate the inputs and build the problem.
 
@@ -327,6 +333,8 @@ class DistributionProblem:
                 vector a diagonal. Default I (the paper's 2-norm).
             G: Internal-force term (p, n_a); default none.
             g: Its target (p,); default zero when G is given.
+            motion_weight: See the attribute (an (m, m) array, a function returning one,
+                or None).
             svd: ``np.linalg.svd(J_a, full_matrices=True)`` if already computed (e.g. by
                 :class:`pcontrol.State` for its conditioning): it is not recomputed.
             trusted: Skip the conversions and checks of the inputs (float arrays of the
@@ -341,7 +349,7 @@ class DistributionProblem:
                 ``expected`` and ``received``.
         """
         if trusted:
-            return cls._trusted(J_a, u, lower, upper, W, G, g, svd)
+            return cls._trusted(J_a, u, lower, upper, W, G, g, svd, motion_weight)
         try:
             J_arr = J_a if isinstance(J_a, np.ndarray) else np.asarray(J_a, dtype=float)
         except (TypeError, ValueError) as exc:
@@ -405,7 +413,9 @@ class DistributionProblem:
         _check_rank(svd[1], n_a, m)
         for arr in (J_arr, u_arr, lower_arr, upper_arr, W_arr, G_arr, g_arr):
             arr.flags.writeable = False
-        problem = cls(J_arr, u_arr, lower_arr, upper_arr, W_arr, G_arr, g_arr)
+        if motion_weight is not None and not callable(motion_weight):
+            motion_weight = as_matrix(motion_weight, (m, m), "motion_weight")
+        problem = cls(J_arr, u_arr, lower_arr, upper_arr, W_arr, G_arr, g_arr, motion_weight)
         # seed the caches with what validation already computed
         problem.__dict__["_svd"] = svd
         problem.__dict__["_plain"] = plain
@@ -416,7 +426,7 @@ class DistributionProblem:
         return problem
 
     @classmethod
-    def _trusted(cls, J_a, u, lower, upper, W, G, g, svd) -> DistributionProblem:
+    def _trusted(cls, J_a, u, lower, upper, W, G, g, svd, motion_weight) -> DistributionProblem:
         """The problem from inputs the caller guarantees (see ``build(trusted=True)``)."""
         n_a, m = J_a.shape
         lower = np.full(n_a, -np.inf) if lower is None else lower
@@ -427,7 +437,7 @@ class DistributionProblem:
             G, g = _NO_TERM[n_a] if n_a in _NO_TERM else _no_term(n_a)
         svd = np.linalg.svd(J_a, full_matrices=True) if svd is None else svd
         _check_rank(svd[1], n_a, m)
-        problem = cls(J_a, u, lower, upper, W, G, g)
+        problem = cls(J_a, u, lower, upper, W, G, g, motion_weight)
         problem.__dict__["_svd"] = svd
         problem.__dict__["_plain"] = plain
         return problem
@@ -671,10 +681,11 @@ def least_motion_error(problem: DistributionProblem) -> np.ndarray:
 
     Two stages, both exact (to rounding):
 
-    1. :math:`z^* = J_a^T\tau_1` with :math:`\tau_1` minimising :math:`|J_a^T\tau - u|_2`
-       over :math:`lower \le \tau \le upper` (``scipy.optimize.lsq_linear``, BVLS;
-       actuators with lower = upper are fixed). :math:`z^*` (the best realisable force) is
-       unique, the minimiser is not when r > 0;
+    1. :math:`z^* = J_a^T\tau_1` with :math:`\tau_1` minimising
+       :math:`|L(J_a^T\tau - u)|_2` over :math:`lower \le \tau \le upper`
+       (``scipy.optimize.lsq_linear``, BVLS; actuators with lower = upper are fixed;
+       :math:`L` = :attr:`DistributionProblem.motion_weight`, default I).
+       :math:`z^*` (the best realisable force) is unique, the minimiser is not when r > 0;
     2. among the minimisers, :math:`\{\tau : J_a^T\tau = z^*,\ lower \le \tau \le
        upper\}`, the one minimising the problem's own objective
        :math:`\tfrac12\tau^TH\tau + c^T\tau`: a strictly convex QP in
@@ -692,11 +703,15 @@ def least_motion_error(problem: DistributionProblem) -> np.ndarray:
     """
     lower, upper = problem.lower, problem.upper
     A = problem.J_a.T
+    u = problem.u
+    L = problem.motion_weight() if callable(problem.motion_weight) else problem.motion_weight
+    if L is not None:
+        A, u = L @ A, L @ u
     fixed = lower == upper
     tau1 = np.where(fixed, lower, 0.0)
     free = ~fixed
     if free.any():
-        b = problem.u - A[:, fixed] @ lower[fixed] if fixed.any() else problem.u
+        b = u - A[:, fixed] @ lower[fixed] if fixed.any() else u
         result = scipy.optimize.lsq_linear(
             A[:, free],
             b,

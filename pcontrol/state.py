@@ -336,6 +336,25 @@ class State:
         m = self.robot.m
         return self._regressor(as_vector(v_r, m, "v_r"), as_vector(a_r, m, "a_r"))
 
+    def reduced_inertia(self, p: np.ndarray) -> np.ndarray:
+        r"""M_bar (m, m) of the model with parameters p (n_p,), from the regressor.
+
+        :math:`M(p)Je_j = (Y(\theta, 0, Je_j) - Y(\theta, 0, 0))p`: what a controller that
+        knows only its estimates can compute (1 + m regressor evaluations).
+        """
+        robot = self.robot
+        model, data, q = robot.model, self._data, self.q
+        n_b = 10 * (model.njoints - 1)
+        zero = np.zeros(robot.n)
+        gravity = pin.computeJointTorqueRegressor(model, data, q, zero, zero) @ p[:n_b]
+        MJ = np.empty((robot.n, robot.m))
+        for j in range(robot.m):
+            a = self.J[:, j]
+            Y = pin.computeJointTorqueRegressor(model, data, q, zero, a)
+            MJ[:, j] = Y @ p[:n_b] - gravity + a * p[n_b:]
+        M_bar = self.J.T @ MJ
+        return 0.5 * (M_bar + M_bar.T)
+
     def _regressor(self, v_r: np.ndarray, a_r: np.ndarray) -> np.ndarray:
         """:meth:`regressor` without input checks (the controllers' path)."""
         J = self.J

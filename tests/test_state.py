@@ -202,3 +202,16 @@ def test_state_caches_and_shares_data_safely(seed_robot, rng):
     assert np.abs(M1_before - fresh.M).max() == 0.0
     assert np.abs(s2.M - seed_robot.state(s2.q, s2.v).M).max() == 0.0
     assert s1.M is s1.M  # cached
+
+
+def test_reduced_inertia_of_another_model(robot, rng):
+    """M_bar of a model known only by its parameters, through the regressor (1e-12)."""
+    from pcontrol import perturb_parameters
+
+    p = perturb_parameters(robot.model, relative_error=0.3, seed=5)
+    other = robot.with_parameters(p)
+    for s in reachable_states(robot, rng, count=3):
+        expected = other.state(s.q, s.v).M_bar
+        assert np.abs(s.reduced_inertia(p) - expected).max() < 1e-12 * max(
+            1.0, np.abs(expected).max()
+        )

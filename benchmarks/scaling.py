@@ -1,0 +1,149 @@
+"""State update and controller step cost against robot size; fitted exponent.
+
+Generated planar mechanisms with 3 to 8 two-link legs meeting at an end effector
+(``pcontrol.builders.planar_legs``: n = 2 x legs joints, r = legs - 2) and the bundled
+spatial robots (Stewart platforms, the dual arm) when they exist. For each robot: the
+State construction (kinematics, A, J, Jdot) and one full adaptive hybrid controller step
+with the closed-form redistribution, medians of repeated calls at the home pose. The cost
+is fitted as c n^p by least squares on log-log (n = joints); the target is p <= 1.3.
+
+    python benchmarks/scaling.py [--quick] [--json PATH] [--plot PATH]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from _common import parser, samples, stats, table, write_json
+
+import pcontrol
+
+
+def robots(quick: bool) -> list[tuple[str, pcontrol.Robot]]:
+    from pcontrol.builders import planar_legs
+
+    legs = (3, 5, 8) if quick else (3, 4, 5, 6, 7, 8)
+    out = [(f"planar {k} legs", planar_legs(k)) for k in legs]
+    for name in ("stewart", "stewart_redundant", "dual_arm"):
+        if name in pcontrol.bundled_robots():
+            out.append((name, pcontrol.load_robot(name)))
+    return out
+
+
+def measure(robot: pcontrol.Robot, repeat: int, number: int) -> dict:
+    traj = robot.reference_trajectory()
+    wrong = pcontrol.perturb_parameters(robot.model, relative_error=0.1)
+    ctrl = pcontrol.AdaptiveHybridController(robot, traj, wrong)
+    ref = traj(0.0)
+    state = robot.reduced_state(ref.position, ref.velocity)
+    force = pcontrol.forward_dynamics(state, np.zeros(robot.n_a)).multipliers
+    q, v = state.q, state.v
+    st = stats(samples(lambda: robot.state(q, v), repeat=repeat, number=number))
+    step = stats(samples(lambda: ctrl.step(0.0, q, v, force), repeat=repeat, number=number))
+    return {
+        "n": robot.n,
+        "k": robot.k,
+        "m": robot.m,
+        "n_a": robot.n_a,
+        "r": robot.r,
+        "state_us": st["median_us"],
+        "step_us": step["median_us"],
+        "step_p90_us": step["p90_us"],
+    }
+
+
+def fit(ns, costs) -> dict:
+    """Least-squares fit of log(cost) = log(c) + p log(n)."""
+    x, y = np.log(np.asarray(ns, float)), np.log(np.asarray(costs, float))
+    p, logc = np.polyfit(x, y, 1)
+    return {"exponent": float(p), "coefficient_us": float(np.exp(logc))}
+
+
+def main() -> None:
+    p = parser(__doc__.splitlines()[0])
+    p.add_argument("--plot", default=None, help="write a log-log plot (PNG) here")
+    args = p.parse_args()
+    repeat, number = (10, 10) if args.quick else (60, 40)
+    rows = []
+    for name, robot in robots(args.quick):
+        rows.append({"robot": name, **measure(robot, repeat, number)})
+        print(f"  {name:20s} n={rows[-1]['n']:3d} step {rows[-1]['step_us']:8.1f} us", flush=True)
+    planar = [r for r in rows if r["robot"].startswith("planar")]
+    fits = {
+        "planar_state": fit([r["n"] for r in planar], [r["state_us"] for r in planar]),
+        "planar_step": fit([r["n"] for r in planar], [r["step_us"] for r in planar]),
+        "all_step": fit([r["n"] for r in rows], [r["step_us"] for r in rows]),
+    }
+    print(
+        table(
+            rows,
+            [
+                ("robot", "robot", "s"),
+                ("n", "n", "d"),
+                ("k", "k", "d"),
+                ("m", "m", "d"),
+                ("n_a", "n_a", "d"),
+                ("r", "r", "d"),
+                ("state_us", "state us", ".1f"),
+                ("step_us", "step us", ".1f"),
+                ("step_p90_us", "step p90 us", ".1f"),
+            ],
+        )
+    )
+    for key, f in fits.items():
+        print(f"fit {key:14s}: cost ~ {f['coefficient_us']:.1f} us x n^{f['exponent']:.2f}")
+    if args.plot:
+        plot(rows, fits, args.plot)
+    write_json(
+        args.json,
+        {
+            "benchmark": "scaling",
+            "quick": args.quick,
+            "rows": rows,
+            "fits": fits,
+            "repeat": repeat,
+            "number": number,
+        },
+    )
+
+
+def plot(rows, fits, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    n = np.array([r["n"] for r in rows], float)
+    for key, label, marker in (
+        ("state_us", "State (kinematics)", "o"),
+        ("step_us", "controller step", "s"),
+    ):
+        ax.loglog(n, [r[key] for r in rows], marker, label=label)
+    grid = np.linspace(n.min(), n.max(), 50)
+    f = fits["all_step"]
+    ax.loglog(
+        grid,
+        f["coefficient_us"] * grid ** f["exponent"],
+        "k--",
+        lw=1,
+        label=f"fit n^{f['exponent']:.2f}",
+    )
+    for r in rows:
+        ax.annotate(
+            r["robot"],
+            (r["n"], r["step_us"]),
+            fontsize=7,
+            xytext=(3, 3),
+            textcoords="offset points",
+        )
+    ax.set_xlabel("joints n")
+    ax.set_ylabel("median time [us]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

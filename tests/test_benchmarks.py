@@ -1,0 +1,76 @@
+"""Each benchmark's quick mode runs once, so that the scripts cannot rot.
+
+No timing is asserted here (timings belong to the scripts' output); the checks are that a
+script runs, prints its table and writes the JSON it documents.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+
+
+def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
+    out = tmp_path / f"{name}.json"
+    proc = subprocess.run(
+        [sys.executable, str(BENCHMARKS / f"{name}.py"), "--quick", "--json", str(out), *extra],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=BENCHMARKS,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    data = json.loads(out.read_text())
+    assert data["quick"] is True
+    assert data["machine"]["logical_cores"] >= 1
+    assert data["versions"]["pin"].startswith("4.")
+    return data
+
+
+def test_distribution_quick(tmp_path):
+    data = run_quick("distribution", tmp_path, "--plot", str(tmp_path / "d.png"))
+    methods = {row["method"] for row in data["rows"]}
+    assert {
+        "min_norm (closed form)",
+        "exact_bounded (r = 1)",
+        "qp osqp in place (warm start)",
+    } <= methods
+    for row in data["rows"]:
+        assert row["median_us"] > 0
+        assert row["limit_violation_Nm"] <= 1e-6  # the naive solve_qp may violate by its tolerance
+    exact = [r for r in data["rows"] if r["method"].startswith(("qp osqp in place", "qp quadprog"))]
+    assert all(r["max_diff_to_exact_Nm"] < 1e-6 for r in exact)
+    assert (tmp_path / "d.png").stat().st_size > 1000
+
+
+def test_controller_step_quick(tmp_path):
+    data = run_quick("controller_step", tmp_path)
+    names = [row["what"] for row in data["step"]]
+    assert names[0].startswith("kernel floor")
+    assert "step, min_norm" in names
+    assert all(row["sim_per_wall"] > 0 for row in data["simulator"])
+
+
+def test_scaling_quick(tmp_path):
+    pytest.importorskip("pcontrol.builders")
+    data = run_quick("scaling", tmp_path)
+    assert len(data["rows"]) >= 3
+    assert "planar_step" in data["fits"]
+
+
+@pytest.mark.parametrize("executor", ["processes", "dask"])
+def test_sweep_quick(tmp_path, executor):
+    if executor == "dask":
+        pytest.importorskip("dask.distributed")
+    data = run_quick("sweep", tmp_path, "--workers", "2", "--executor", executor)
+    assert data["settings"]["executor"] == executor
+    assert len(data["runs"]) == 8
+    assert {cell["error"] for cell in data["cells"]} == {"+-10 %", "+-30 %"}
+    # the same seeds give the same runs whatever the executor
+    assert sorted(r["rms_error_rad"] for r in data["runs"])[0] > 0
