@@ -64,7 +64,7 @@ from .parameters import (
     perturb_parameters,
 )
 from .robot import AssemblyResult, CompatibilityResult, LoopClosure, Robot, SingularityThresholds
-from .simulation import SimulationResult, Simulator, check_reference
+from .simulation import Faults, SimulationResult, Simulator, check_reference
 from .state import Conditioning, State
 from .trajectory import Polynomial, ReferenceSample, SampledTrajectory, Sinusoid, paper_trajectory
 
@@ -82,6 +82,7 @@ __all__ = [
     "DistributionProblem",
     "DistributionStatus",
     "ExactBounded",
+    "Faults",
     "ForceLaw",
     "ForwardDynamics",
     "InPlaceOSQP",

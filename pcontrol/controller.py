@@ -34,6 +34,7 @@ closure forces lambda [N] (f = A^T lambda in the paper's notation).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
@@ -41,9 +42,14 @@ from typing import Any, NamedTuple
 import numpy as np
 import scipy.linalg
 
-from .distribution import DistributionProblem, DistributionStatus, make_distributor
-from .errors import InvalidInputError, PControlError
-from .parameters import n_parameters, parameter_scales
+from .distribution import (
+    DistributionProblem,
+    DistributionStatus,
+    damped_distribution,
+    make_distributor,
+)
+from .errors import InvalidInputError, PControlError, SingularityWarning
+from .parameters import n_parameters, parameter_scales, physical_consistency
 from .robot import Robot, SingularityThresholds
 from .state import Conditioning, State
 from .trajectory import ReferenceSample, Trajectory
@@ -52,6 +58,7 @@ from .validation import as_matrix, as_vector
 __all__ = [
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "SINGULARITY_POLICIES",
     "AdaptiveHybridController",
     "ComputedTorqueController",
     "ControlEvaluation",
@@ -64,6 +71,20 @@ __all__ = [
 
 DEFAULT_ADAPTATION = 20.0
 """Default relative adaptation rate gamma: Gamma^-1 = gamma * diag(parameter_scales**2)."""
+
+SINGULARITY_POLICIES = ("warn", "raise", "damped", "ignore")
+"""What a controller does when a condition number (cond(A_d), cond(J_a)) exceeds the
+thresholds (:class:`~pcontrol.SingularityThresholds`, default warn 1e3, error 1e8):
+
+* ``"warn"`` (default): a :class:`~pcontrol.SingularityWarning` above ``warn``, a
+  :class:`~pcontrol.SingularConfigurationError` above ``error``;
+* ``"raise"``: the error already above ``warn`` (stop before the singularity);
+* ``"damped"``: above ``warn``, a warning and damped solutions instead: J from a damped
+  inverse of A_d (:meth:`pcontrol.State.damped`) and the torques by damped least squares
+  within the limits (:func:`pcontrol.distribution.damped_distribution`, status ``damped``),
+  with damping sigma_max / warn; never an error for conditioning;
+* ``"ignore"``: no check (the caller vouches for the trajectory; saves two SVDs a step).
+"""
 
 DEFAULT_DAMPING_RATE = 40.0
 """Default K_d = rate * M_bar(home) [1/s]: the sliding variable decays at this rate."""
@@ -179,7 +200,7 @@ class ControlOutput(NamedTuple):
         r: Sliding variable (m,) (zero-length for computed torque).
         e_f: Filtered force error (k,) [N s].
         p_hat: Parameter estimate used for this step (n_p,).
-        conditioning: cond(A_d), cond(J_a).
+        conditioning: cond(A_d), cond(J_a) (None with the ``ignore`` policy).
     """
 
     tau_a: np.ndarray
@@ -261,10 +282,20 @@ class _HybridController:
         torque_weight: Any = None,
         force_law: ForceLaw | None = None,
         singularity: SingularityThresholds | None = None,
+        singularity_policy: str = "warn",
         name: str | None = None,
     ) -> None:
         if name is not None:
             self.name = name
+        if singularity_policy not in SINGULARITY_POLICIES:
+            raise InvalidInputError(
+                f"unknown singularity policy {singularity_policy!r}; valid: "
+                f"{', '.join(SINGULARITY_POLICIES)}",
+                name="singularity_policy",
+                expected=SINGULARITY_POLICIES,
+                received=singularity_policy,
+            )
+        self.singularity_policy = singularity_policy
         if not isinstance(robot, Robot):
             raise InvalidInputError(
                 f"robot must be a pcontrol.Robot, got {type(robot).__name__}",
@@ -326,6 +357,14 @@ class _HybridController:
             data=robot.model.createData(),
         )
         self._p0 = as_vector(parameters, n_parameters(robot.model), "parameters")
+        problems = physical_consistency(robot.model, self._p0)
+        if problems:
+            raise InvalidInputError(
+                "the controller's parameter estimate is not physical: " + "; ".join(problems),
+                name="parameters",
+                expected="masses >= 0, inertias positive semi-definite (triangle inequality)",
+                received=problems,
+            )
         self._x0 = np.concatenate([self._p0, np.zeros(k)])
         self._x = self._x0.copy()
 
@@ -404,7 +443,7 @@ class _HybridController:
         """
         cfg = self.cfg
         robot = cfg.robot
-        conditioning = state.check_singularity(cfg.thresholds)
+        state, conditioning, damp_actuation = self._singularity(state)
         ref = self._reference(t)
         n_p = self._p0.size
         p_hat, e_f = x[:n_p], x[n_p:]
@@ -416,8 +455,19 @@ class _HybridController:
             basis = state.commandable_forces
             e_f_dot = cfg.A_f @ e_f + basis @ (basis.T @ (lam - lam_d))
         u, a_ref, p_dot, e_m, r = self._motion(state, ref, p_hat, e_f, e_f_dot)
-        problem = self._problem(state, u, a_ref, p_hat, e_f, lam_d)
-        result = cfg.distributor(problem)
+        if damp_actuation:
+            sv = state.J_a_svd[1]
+            result = damped_distribution(
+                state.J_a,
+                u,
+                robot.torque_lower,
+                robot.torque_upper,
+                float(sv[0]) / cfg.thresholds.warn,
+                np.linalg.inv(state.reduced_inertia(p_hat)),
+            )
+        else:
+            problem = self._problem(state, u, a_ref, p_hat, e_f, lam_d)
+            result = cfg.distributor(problem)
         tau = result.tau_a
         if not np.all(np.isfinite(tau)):  # pragma: no cover - guarded by distribution
             raise PControlError(
@@ -437,6 +487,41 @@ class _HybridController:
             conditioning=conditioning,
         )
         return ControlEvaluation(out, np.concatenate([p_dot, e_f_dot]))
+
+    def _singularity(self, state: State) -> tuple[State, Conditioning | None, bool]:
+        """Apply the singularity policy: (state to use, conditioning, damp the torques?)."""
+        policy, thresholds = self.singularity_policy, self.cfg.thresholds
+        if policy == "ignore":
+            return state, None, False
+        if policy == "warn":
+            return state, state.check_singularity(thresholds), False
+        cond = state.conditioning
+        if policy == "raise":
+            strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
+            strict.check("parametrisation", cond.parametrisation)
+            strict.check("actuation", cond.actuation)
+            return state, cond, False
+        # damped
+        warned = False
+        if cond.parametrisation > thresholds.warn:
+            warnings.warn(
+                f"damped solution near a parametrisation singularity (cond(A_d) = "
+                f"{cond.parametrisation:.3g})",
+                SingularityWarning,
+                stacklevel=4,
+            )
+            sigma_max = float(np.linalg.svd(state.A[:, self.cfg.robot.idx_d], compute_uv=False)[0])
+            state = state.damped(sigma_max / thresholds.warn)
+            warned = True
+        sv = state.J_a_svd[1]
+        damp_actuation = not sv[-1] > 0 or sv[0] / sv[-1] > thresholds.warn
+        if damp_actuation and not warned:
+            warnings.warn(
+                f"damped solution near an actuation singularity (cond(J_a) = {cond.actuation:.3g})",
+                SingularityWarning,
+                stacklevel=4,
+            )
+        return state, cond, damp_actuation
 
     def _motion(self, state, ref, p_hat, e_f, e_f_dot):  # pragma: no cover - abstract
         raise NotImplementedError
@@ -532,6 +617,8 @@ class AdaptiveHybridController(_HybridController):
         torque_weight: W (n_a, n_a) SPD in 1/2 tau_a^T W tau_a; default I.
         force_law: The force law; default :class:`ForceLaw` () (minimum-norm torques).
         singularity: Thresholds (default the robot's).
+        singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``
+            (:data:`SINGULARITY_POLICIES`).
         name: Name reported in results (default ``"adaptive_hybrid"``).
     """
 

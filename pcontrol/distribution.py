@@ -98,6 +98,7 @@ __all__ = [
     "InPlaceOSQP",
     "MinimumNorm",
     "QuadraticProgram",
+    "damped_distribution",
     "least_motion_error",
     "make_distributor",
     "paper_gamma",
@@ -226,12 +227,16 @@ class DistributionStatus(str, enum.Enum):
             fallback (:func:`least_motion_error`) was returned.
         SOLVER_FAILED: The QP solver failed (or returned nonsense) on a feasible problem:
             a bounded solution was returned instead.
+        DAMPED: Near an actuation singularity (J_a near rank deficient) the controller asked
+            for a damped least-squares solution (:func:`damped_distribution`): u is
+            realised only where the actuators can, with bounded torques.
     """
 
     OK = "ok"
     SATURATED = "saturated"
     INFEASIBLE = "infeasible"
     SOLVER_FAILED = "solver_failed"
+    DAMPED = "damped"
 
     def __str__(self) -> str:
         return self.value
@@ -1216,6 +1221,53 @@ class _Found:
 
     def __init__(self, x: np.ndarray) -> None:
         self.x = x
+
+
+def damped_distribution(
+    J_a: np.ndarray,
+    u: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    damping: float,
+    motion_weight: np.ndarray | None = None,
+) -> Distribution:
+    r"""Damped least-squares torques for a (near) rank-deficient J_a, within the limits.
+
+    :math:`\min_\tau |L(J_a^T\tau - u)|^2 + \mu^2|\tau|^2` subject to the limits
+    (``scipy.optimize.lsq_linear`` on the stacked system): bounded torques even at an
+    exact actuation singularity, where no torque realises u in the lost direction.
+
+    Args:
+        J_a: Actuated rows of J (n_a, m), any rank.
+        u: Reduced generalised force (m,).
+        lower: Lower limits (n_a,).
+        upper: Upper limits (n_a,).
+        damping: mu > 0 [same units as J_a's entries].
+        motion_weight: L (m, m), default I.
+
+    Returns:
+        The torques, status ``DAMPED``, their motion residual.
+    """
+    n_a, m = J_a.shape
+    A, b = J_a.T, u
+    if motion_weight is not None:
+        A, b = motion_weight @ A, motion_weight @ b
+    stacked = np.vstack([A, damping * np.eye(n_a)])
+    rhs = np.concatenate([b, np.zeros(n_a)])
+    result = scipy.optimize.lsq_linear(
+        stacked, rhs, bounds=(lower, upper), method="bvls", tol=1e-14
+    )
+    tau = np.minimum(np.maximum(result.x, lower), upper)
+    null = np.linalg.svd(J_a, full_matrices=True)[0][:, m:]
+    return Distribution(
+        tau,
+        null.T @ tau,
+        DistributionStatus.DAMPED,
+        float(np.abs(J_a.T @ tau - u).max()),
+        0.0,
+        "damped",
+        None,
+    )
 
 
 def make_distributor(name: str, **options: Any) -> MinimumNorm | ExactBounded | QuadraticProgram:

@@ -39,7 +39,79 @@ from .robot import Robot
 from .trajectory import Trajectory
 from .validation import as_vector
 
-__all__ = ["SimulationResult", "Simulator", "check_reference"]
+__all__ = ["Faults", "SimulationResult", "Simulator", "check_reference"]
+
+
+@dataclass(frozen=True)
+class Faults:
+    """Measurement faults the simulator injects between the plant and the controller.
+
+    Attributes:
+        position_noise: Standard deviation of white noise on every joint position
+            [rad or m] (the measured q then leaves the closure manifold slightly).
+        velocity_noise: Standard deviation on every joint velocity [rad/s or m/s].
+        force_noise: Standard deviation on every closure force [N].
+        drop_probability: Probability that a sample is lost: the controller then gets the
+            last delivered (q, v) again and no force (``None``).
+        delay_steps: Measurements arrive this many control periods late (stale).
+        seed: Seed of the fault generator.
+    """
+
+    position_noise: float = 0.0
+    velocity_noise: float = 0.0
+    force_noise: float = 0.0
+    drop_probability: float = 0.0
+    delay_steps: int = 0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("position_noise", "velocity_noise", "force_noise"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise InvalidInputError(
+                    f"{name} must be >= 0, got {value}", name=name, expected=">= 0", received=value
+                )
+        if not 0 <= self.drop_probability < 1:
+            raise InvalidInputError(
+                f"drop_probability must be in [0, 1), got {self.drop_probability}",
+                name="drop_probability",
+                expected="[0, 1)",
+                received=self.drop_probability,
+            )
+        if int(self.delay_steps) != self.delay_steps or self.delay_steps < 0:
+            raise InvalidInputError(
+                f"delay_steps must be an integer >= 0, got {self.delay_steps}",
+                name="delay_steps",
+                expected="integer >= 0",
+                received=self.delay_steps,
+            )
+
+
+class _Sensor:
+    """Delivers (q, v, force) to the controller through the faults (internal)."""
+
+    def __init__(self, faults: Faults | None) -> None:
+        self.faults = faults or Faults()
+        self.rng = np.random.default_rng(self.faults.seed)
+        self.queue: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]] = []
+        self.last: tuple[np.ndarray, np.ndarray, np.ndarray | None] | None = None
+        self.dropped = 0
+
+    def __call__(self, q, v, force):
+        f = self.faults
+        if f.position_noise:
+            q = q + f.position_noise * self.rng.standard_normal(q.shape)
+        if f.velocity_noise:
+            v = v + f.velocity_noise * self.rng.standard_normal(v.shape)
+        if f.force_noise and force is not None:
+            force = force + f.force_noise * self.rng.standard_normal(force.shape)
+        self.queue.append((q, v, force))
+        sample = self.queue.pop(0) if len(self.queue) > f.delay_steps else self.queue[0]
+        if self.last is not None and f.drop_probability and self.rng.random() < f.drop_probability:
+            self.dropped += 1
+            return self.last[0], self.last[1], None
+        self.last = sample
+        return sample
 
 
 def check_reference(robot: Robot, trajectory: Trajectory, duration: float, dt: float) -> None:
@@ -223,6 +295,8 @@ class Simulator:
         baumgarte: ``(Kp, Kd)`` [1/s^2, 1/s] for the constraint-dynamics plant.
         continuous: Evaluate the controller at every Runge-Kutta stage (no hold).
         measure_force: Give the controller the plant's closure forces (else ``None``).
+        faults: Measurement noise, dropped and delayed samples (:class:`Faults`); not with
+            ``continuous``.
     """
 
     def __init__(
@@ -235,6 +309,7 @@ class Simulator:
         baumgarte: tuple[float, float] = (400.0, 40.0),
         continuous: bool = False,
         measure_force: bool = True,
+        faults: Faults | None = None,
     ) -> None:
         if plant_model not in ("reduced", "constraint_dynamics"):
             raise InvalidInputError(
@@ -269,6 +344,13 @@ class Simulator:
                 expected="period / k for an integer k >= 1",
                 received=plant_step,
             )
+        if continuous and faults is not None:
+            raise InvalidInputError(
+                "faults are injected at the sampling instants: not with continuous control",
+                name="faults",
+                expected="continuous=False",
+                received=faults,
+            )
         if continuous and plant_model != "reduced":
             raise InvalidInputError(
                 "continuous control is available with the reduced plant only",
@@ -284,6 +366,7 @@ class Simulator:
         self.baumgarte = baumgarte
         self.continuous = continuous
         self.measure_force = measure_force
+        self.faults = faults
         self._p_true = plant.parameters
 
     # ------------------------------------------------------------------ plant
@@ -338,6 +421,7 @@ class Simulator:
             ref0.velocity if theta_dot0 is None else theta_dot0, plant.m, "theta_dot0"
         )
         ctrl.reset()
+        self._sensor = _Sensor(self.faults)
         self._guess = plant.assemble(theta).q
         self._closure_max = 0.0
         n_steps = math.floor(duration / period + 1e-9)
@@ -359,6 +443,8 @@ class Simulator:
         }
         if self.plant_model == "constraint_dynamics":
             settings["baumgarte"] = list(self.baumgarte)
+        if self.faults is not None:
+            settings["faults"] = {**self.faults.__dict__, "dropped_samples": self._sensor.dropped}
         return log.result(self, settings)
 
     def _log(self, log, t, state, out, fd):
@@ -385,7 +471,7 @@ class Simulator:
                 t = k * period
                 state, fd_prev = self._reduced(theta, theta_dot, tau_prev)
                 force = fd_prev.multipliers if self.measure_force else None
-                out = ctrl.step(t, state.q, state.v, force)
+                out = ctrl.step(t, *self._sensor(state.q, state.v, force))
                 tau = out.tau_a
                 fd = forward_dynamics(state, tau)
                 self._log(log, t, state, out, fd)
@@ -474,7 +560,7 @@ class Simulator:
                 t = k * period
                 prev = acc(q, v, tau_prev)
                 force = prev.multipliers if self.measure_force else None
-                out = ctrl.step(t, q, v, force)
+                out = ctrl.step(t, *self._sensor(q, v, force))
                 tau = out.tau_a
                 state = plant.state(q, v)
                 self._closure_max = max(self._closure_max, float(np.abs(state.residual).max()))

@@ -40,6 +40,23 @@ if TYPE_CHECKING:
 
 __all__ = ["Conditioning", "State"]
 
+# cached quantities that depend on J (dropped by State.damped)
+_DERIVED_FROM_J = frozenset(
+    {
+        "J",
+        "J_dot",
+        "J_a",
+        "J_a_svd",
+        "actuation_null_space",
+        "commandable_forces",
+        "M_bar",
+        "C_bar",
+        "N_bar",
+        "_A_d_inv",
+        "conditioning",
+    }
+)
+
 
 class Conditioning(NamedTuple):
     """2-norm condition numbers that measure the distance to singularities.
@@ -203,6 +220,30 @@ class State:
         thresholds.check("parametrisation", cond.parametrisation)
         thresholds.check("actuation", cond.actuation)
         return cond
+
+    def damped(self, damping: float) -> State:
+        r"""A copy whose J and Jdot use a damped inverse of A_d (near a singularity).
+
+        :math:`A_d^{-1}` is replaced by :math:`(A_d^TA_d + \mu^2I)^{-1}A_d^T`: J stays
+        bounded at a parametrisation singularity, at the price of :math:`AJ \ne 0` in the
+        direction that is lost (the controller's "damped" singularity policy).
+
+        Args:
+            damping: mu > 0 [units of A's entries].
+        """
+        out = object.__new__(State)
+        out.__dict__.update({k: v for k, v in self.__dict__.items() if k not in _DERIVED_FROM_J})
+        A_d = self._A_d
+        inv = np.linalg.solve(A_d.T @ A_d + damping**2 * np.eye(A_d.shape[1]), A_d.T)
+        robot = self.robot
+        idx_d = robot.idx_d
+        J = self.J.copy()
+        J[idx_d] = -inv @ self.A[:, robot.idx_i]
+        J_dot = np.zeros_like(J)
+        J_dot[idx_d] = -inv @ (self.A_dot @ J)
+        out._A_d_inv = inv
+        out.J, out.J_dot = J, J_dot
+        return out
 
     # ------------------------------------------------------------------ dynamics
     @cached_property

@@ -277,6 +277,7 @@ def test_public_names():
         "saturated",
         "infeasible",
         "solver_failed",
+        "damped",
     ]
     assert str(DistributionStatus.SATURATED) == "saturated"
     assert DistributionStatus("infeasible") is DistributionStatus.INFEASIBLE
