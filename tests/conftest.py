@@ -84,14 +84,16 @@ def reachable_states(
 ) -> list[State]:
     """Random states on the closure manifold near the home pose, with random velocities.
 
-    ``spread`` [rad or m] defaults to the robot's setting (tests/robot_settings.py).
+    ``spread`` [rad or m] defaults to the robot's setting (tests/robot_settings.py), and
+    the velocities are normal with the robot's ``speed`` setting as standard deviation.
     """
-    spread = settings_for(robot.name)["spread"] if spread is None else spread
+    settings = settings_for(robot.name)
+    spread = settings["spread"] if spread is None else spread
     states = []
     for _ in range(count):
         theta = robot.home[robot.qidx_i] + rng.uniform(-spread, spread, robot.m)
         q = walk_to(robot, theta)
-        theta_dot = rng.normal(size=robot.m)
+        theta_dot = settings["speed"] * rng.normal(size=robot.m)
         states.append(robot.reduced_state(theta, theta_dot, guess=q))
     return states
 

@@ -55,7 +55,7 @@ def test_inverse_dynamics_round_trip(robot, rng):
         assert np.abs(pd.q_ddot - (s.J @ acc + s.J_dot @ s.theta_dot)).max() < 1e-9
         # without Jdot theta_dot (the drift), the same torques would be computed wrongly
         no_drift = s.J.T @ (s.M @ (s.J @ acc) + s.nonlinear_effects)
-        assert np.abs(no_drift - out.u).max() > 1e-3
+        assert np.abs(no_drift - out.u).max() > 1e-6  # 1000 x the round trip's tolerance
 
 
 def test_force_command_changes_lambda_not_motion(seed_robot, rng):

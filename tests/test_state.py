@@ -97,14 +97,17 @@ def test_J_dot_by_finite_differences(robot, states, rng):
         thdd = rng.normal(size=robot.m)
 
         def q_of(t, s=s, thdd=thdd):
-            return robot.assemble(s.theta + t * s.theta_dot + 0.5 * t * t * thdd, guess=s.q).q
+            # assembled to rounding: the second difference amplifies residuals by 1/h^2
+            theta = s.theta + t * s.theta_dot + 0.5 * t * t * thdd
+            return robot.assemble(theta, guess=s.q, tolerance=1e-15).q
 
         h = 1e-3
+        q0 = q_of(0.0)
         qdd_fd = (
-            -pin.difference(robot.model, s.q, q_of(2 * h))
-            + 16 * pin.difference(robot.model, s.q, q_of(h))
-            + 16 * pin.difference(robot.model, s.q, q_of(-h))
-            - pin.difference(robot.model, s.q, q_of(-2 * h))
+            -pin.difference(robot.model, q0, q_of(2 * h))
+            + 16 * pin.difference(robot.model, q0, q_of(h))
+            + 16 * pin.difference(robot.model, q0, q_of(-h))
+            - pin.difference(robot.model, q0, q_of(-2 * h))
         ) / (12 * h * h)
         assert np.abs(qdd_fd - (s.J @ thdd + s.J_dot @ s.theta_dot)).max() < 1e-7
 
