@@ -81,8 +81,8 @@ def _print_info(info: dict) -> None:
             info["actuated_joints"], info["torque_lower"], info["torque_upper"], strict=True
         )
     )
-    row("torque limits [N m]", limits)
-    row("armature [kg m^2]", " ".join(f"{a:g}" for a in info["armature"]))
+    row("torque limits [N m or N]", limits)
+    row("armature [kg m^2 or kg]", " ".join(f"{a:g}" for a in info["armature"]))
     row("gravity [m/s^2]", " ".join(f"{g:g}" for g in info["gravity"]))
     row("home pose [rad]", "  ".join(f"{j}={x:.6f}" for j, x in info["home"].items()))
     row("home closure residual", f"{info['home_closure_residual']:.2e}")

@@ -45,6 +45,26 @@ Elements of ``pcontrol:closed_chain``:
     ``amplitude`` and ``frequency`` (m values each) [rad or m, rad/s]: sinusoids of the
     independent coordinates about the home pose, a demonstration trajectory inside the
     workspace (:meth:`pcontrol.Robot.reference_trajectory`).
+``include`` (zero or more)
+    Another URDF's tree, added to this one before anything else is read (e.g. the two arms
+    of a cooperative closed chain, ``urdf/dual_arm.urdf``)::
+
+        <pcontrol:include package="example-robot-data"
+                          file="ur_description/urdf/ur5_robot.urdf"
+                          prefix="arm1_" parent="world" xyz="-0.4 0 0" rpy="0 0 0"/>
+
+    ``file``: the URDF, relative to this file's directory (or absolute), or, with
+    ``package``, relative to that package's robot directory (``example-robot-data``: its
+    ``share/example-robot-data/robots``, found by :func:`example_robot_data_directory`);
+    ``prefix`` (required; empty is allowed for a single include): prepended to the name of
+    every link, joint and material of the included file, so that several copies coexist;
+    ``parent``: a link of this file or of an earlier include (prefixed name) to which the
+    included file's root link is fixed, by a fixed joint ``<prefix>mount`` at ``xyz`` [m]
+    and ``rpy`` [rad] (default 0). Only ``link``, ``joint`` and ``material`` elements are
+    taken (transmissions and gazebo tags are dropped); relative mesh file names are made
+    absolute. This file's own joints and loops may refer to included links by their
+    prefixed names: such a file is a URDF only after composition, which
+    :func:`composed_urdf` returns as plain text for any URDF tool.
 
 MJCF files load through ``pin.buildModelAndConstraintsFromMJCF``: ``<equality><connect>``
 elements become point closures; actuation comes from ``<actuator><motor joint=...>``
@@ -60,7 +80,10 @@ mean in MuJoCo (checked by the tests against the URDF).
 
 from __future__ import annotations
 
+import importlib.metadata
+import importlib.util
 import os
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -72,11 +95,28 @@ from lxml import etree
 from .errors import InvalidInputError, PControlError, RobotDescriptionError, UnknownNameError
 from .robot import LoopClosure, Robot
 
-__all__ = ["SPEC_NAMESPACE", "bundled_robots", "load_robot", "robot_directory"]
+__all__ = [
+    "SPEC_NAMESPACE",
+    "bundled_robots",
+    "composed_urdf",
+    "example_robot_data_directory",
+    "load_robot",
+    "robot_directory",
+]
 
 SPEC_NAMESPACE = "https://pcontrol.readthedocs.io/closed-chain/1"
 _NS = f"{{{SPEC_NAMESPACE}}}"
-_SPEC_ELEMENTS = ("loop", "actuator", "independent", "gravity", "home", "variant", "reference")
+_SPEC_ELEMENTS = (
+    "loop",
+    "actuator",
+    "independent",
+    "gravity",
+    "home",
+    "variant",
+    "reference",
+    "include",
+)
+_INCLUDE_PACKAGES = ("example-robot-data",)
 _URDF_SUFFIXES = (".urdf",)
 _MJCF_SUFFIXES = (".xml", ".mjcf")
 
@@ -261,21 +301,199 @@ def _required(element: etree._Element, attribute: str, path: Path) -> str:
     return value
 
 
-# ---------------------------------------------------------------------- URDF
-def _read_urdf(path: Path) -> dict[str, Any]:
-    tree = _parse_xml(path)
-    root = tree.getroot()
-    if root.tag != "robot":
-        raise RobotDescriptionError(
-            f"{path} is not a URDF file (root element <{root.tag}>, expected <robot>)",
-            path=str(path),
-        )
+# ---------------------------------------------------------------------- includes
+def example_robot_data_directory() -> Path:
+    """The ``robots`` directory of the installed ``example-robot-data`` package.
+
+    The package ships URDF files but no Python loader (pip installs it under
+    ``site-packages/cmeel.prefix``; conda and robotpkg under the environment's prefix).
+    Searched in order: the environment variable ``EXAMPLE_ROBOT_DATA_MODEL_DIR``; the
+    files the installed distribution lists (``importlib.metadata``); ``share`` under the
+    location of an ``example_robot_data`` Python package; ``sys.prefix/share``.
+
+    Returns:
+        The directory holding ``ur_description``, ``panda_description``, ...
+
+    Raises:
+        RobotDescriptionError: The package is not installed (the message lists where it
+            was looked for and how to install it).
+    """
+    suffix = Path("share", "example-robot-data", "robots")
+    candidates: list[Path] = []
+    env = os.environ.get("EXAMPLE_ROBOT_DATA_MODEL_DIR")
+    if env:
+        candidates.append(Path(env))
     try:
-        model = pin.buildModelFromXML(etree.tostring(root, encoding="unicode"))
-    except (RuntimeError, ValueError) as exc:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        dist = None
+    if dist is not None:
+        marker = suffix.as_posix() + "/"
+        for file in dist.files or ():
+            text = file.as_posix()
+            if marker in text:
+                head = text[: text.index(marker)] + suffix.as_posix()
+                candidates.append(Path(str(dist.locate_file(head))))
+                break
+    try:
+        spec = importlib.util.find_spec("example_robot_data")
+    except (ImportError, ValueError):
+        spec = None
+    if spec is not None and spec.origin:
+        # <prefix>/lib/pythonX.Y/site-packages/example_robot_data/__init__.py
+        candidates.append(Path(spec.origin).resolve().parents[4] / suffix)
+    candidates.append(Path(sys.prefix) / suffix)
+    for candidate in candidates:
+        if candidate.is_dir():
+            return candidate
+    raise RobotDescriptionError(
+        "the example-robot-data package is not installed (looked in "
+        f"{', '.join(str(c) for c in candidates)}); install it with "
+        "'pip install example-robot-data' or set EXAMPLE_ROBOT_DATA_MODEL_DIR to its "
+        "robots directory",
+        package="example-robot-data",
+        searched=tuple(str(c) for c in candidates),
+    )
+
+
+def composed_urdf(name_or_path: str | os.PathLike[str]) -> str:
+    """The URDF text of a description with its ``pcontrol:include`` elements resolved.
+
+    A plain URDF of the whole tree (the included links and joints prefixed, the mount
+    joints added), still holding its ``pcontrol:closed_chain`` element without the
+    ``include`` children: any URDF tool can read it, and :func:`load_robot` loads it to
+    the same robot.
+
+    Args:
+        name_or_path: A bundled robot's name or a path to a URDF file.
+
+    Returns:
+        The composed URDF text.
+
+    Raises:
+        RobotDescriptionError: As :func:`load_robot` for a missing or malformed file or
+            include.
+    """
+    path, _ = _resolve(name_or_path, "urdf")
+    root, _ = _composed_root(path)
+    etree.indent(root, space="  ")
+    return etree.tostring(root, encoding="unicode")
+
+
+def _apply_includes(root: etree._Element, chain: etree._Element, path: Path) -> None:
+    """Resolve the ``include`` children of ``chain`` into ``root``, in place (internal)."""
+    includes = chain.findall(f"{_NS}include")
+    for el in includes:
+        where = f"{path}:{el.sourceline}"
+        prefix = _required(el, "prefix", path)
+        parent = _required(el, "parent", path)
+        target = _include_path(el, path)
+        included = _parse_xml(target).getroot()
+        if included.tag != "robot":
+            raise RobotDescriptionError(
+                f"{where}: the included {target} is not a URDF file (root element "
+                f"<{included.tag}>, expected <robot>)",
+                path=str(target),
+                line=el.sourceline,
+            )
+        links = {x.get("name") for x in root.iter("link")}
+        joints = {x.get("name") for x in root.iter("joint") if x.getparent() is root}
+        if parent not in links:
+            raise UnknownNameError("link", parent, sorted(links), where=f"{where} (include parent)")
+        inc_links = [x.get("name") for x in included.findall("link")]
+        children = {x.find("child").get("link") for x in included.findall("joint")}
+        roots = [name for name in inc_links if name not in children]
+        if len(roots) != 1:
+            raise RobotDescriptionError(
+                f"{where}: the included {target} has {len(roots)} root links {roots}; a URDF "
+                "tree has exactly one",
+                path=str(target),
+                line=el.sourceline,
+            )
+        new_links = {prefix + name for name in inc_links}
+        new_joints = {prefix + x.get("name") for x in included.findall("joint")}
+        new_joints.add(f"{prefix}mount")
+        clash = sorted((new_links & links) | (new_joints & joints))
+        if clash:
+            raise RobotDescriptionError(
+                f"{where}: including {target} with prefix {prefix!r} repeats the names "
+                f"{clash}; choose another prefix",
+                path=str(target),
+                line=el.sourceline,
+                names=tuple(clash),
+            )
+        for child in included:
+            if not isinstance(child.tag, str) or child.tag not in ("link", "joint", "material"):
+                continue  # comments, transmissions, gazebo tags
+            copy = _prefixed(child, prefix, target.parent)
+            root.append(copy)
+        mount = etree.SubElement(root, "joint", name=f"{prefix}mount", type="fixed")
+        etree.SubElement(mount, "parent", link=parent)
+        etree.SubElement(mount, "child", link=prefix + roots[0])
+        xyz = _floats(el, "xyz", path, 3) if el.get("xyz") is not None else np.zeros(3)
+        rpy = _floats(el, "rpy", path, 3) if el.get("rpy") is not None else np.zeros(3)
+        etree.SubElement(
+            mount,
+            "origin",
+            xyz=" ".join(repr(float(x)) for x in xyz),
+            rpy=" ".join(repr(float(x)) for x in rpy),
+        )
+    for el in includes:
+        chain.remove(el)
+
+
+def _include_path(el: etree._Element, path: Path) -> Path:
+    """The file an ``include`` element names (internal)."""
+    file = _required(el, "file", path)
+    package = el.get("package")
+    if package is None:
+        target = Path(file).expanduser()
+        if not target.is_absolute():
+            target = path.parent / target
+    elif package == "example-robot-data":
+        target = example_robot_data_directory() / file
+    else:
+        raise UnknownNameError(
+            "package", package, _INCLUDE_PACKAGES, where=f"{path}:{el.sourceline}"
+        )
+    if not target.is_file():
         raise RobotDescriptionError(
-            f"Pinocchio cannot build a model from {path}: {exc}", path=str(path)
-        ) from None
+            f"{path}:{el.sourceline}: included file not found: {target}",
+            path=str(target),
+            line=el.sourceline,
+        )
+    return target
+
+
+def _prefixed(element: etree._Element, prefix: str, directory: Path) -> etree._Element:
+    """A copy of a URDF link, joint or material with prefixed names (internal)."""
+    copy = etree.fromstring(etree.tostring(element))
+    etree.cleanup_namespaces(copy)  # e.g. the xacro namespace of generated URDFs
+    copy.tail = None
+    copy.set("name", prefix + copy.get("name", ""))
+    if copy.tag == "joint":
+        for tag in ("parent", "child"):
+            ref = copy.find(tag)
+            if ref is not None and ref.get("link") is not None:
+                ref.set("link", prefix + ref.get("link"))
+        mimic = copy.find("mimic")
+        if mimic is not None and mimic.get("joint") is not None:
+            mimic.set("joint", prefix + mimic.get("joint"))
+    elif copy.tag == "link":
+        for material in copy.iter("material"):
+            if material.get("name"):
+                material.set("name", prefix + material.get("name"))
+        for tag in ("mesh", "texture"):
+            for ref in copy.iter(tag):
+                name = ref.get("filename")
+                if name and "://" not in name and not Path(name).is_absolute():
+                    ref.set("filename", str((directory / name).resolve()))
+    return copy
+
+
+# ---------------------------------------------------------------------- URDF
+def _closed_chain_element(root: etree._Element, path: Path) -> etree._Element:
+    """The one ``pcontrol:closed_chain`` element of a URDF, its children checked (internal)."""
     chains = root.findall(f"{_NS}closed_chain")
     if len(chains) != 1:
         raise RobotDescriptionError(
@@ -297,6 +515,30 @@ def _read_urdf(path: Path) -> dict[str, Any]:
                 name=qname.localname,
                 valid=_SPEC_ELEMENTS,
             )
+    return chain
+
+
+def _composed_root(path: Path) -> tuple[etree._Element, etree._Element]:
+    """A URDF's root element with its includes resolved, and its closed-chain element."""
+    root = _parse_xml(path).getroot()
+    if root.tag != "robot":
+        raise RobotDescriptionError(
+            f"{path} is not a URDF file (root element <{root.tag}>, expected <robot>)",
+            path=str(path),
+        )
+    chain = _closed_chain_element(root, path)
+    _apply_includes(root, chain, path)
+    return root, chain
+
+
+def _read_urdf(path: Path) -> dict[str, Any]:
+    root, chain = _composed_root(path)
+    try:
+        model = pin.buildModelFromXML(etree.tostring(root, encoding="unicode"))
+    except (RuntimeError, ValueError) as exc:
+        raise RobotDescriptionError(
+            f"Pinocchio cannot build a model from {path}: {exc}", path=str(path)
+        ) from None
     closures = []
     for el in chain.findall(f"{_NS}loop"):
         rows = el.get("rows")

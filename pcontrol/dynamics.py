@@ -101,6 +101,15 @@ class PinocchioDynamics(NamedTuple):
 class PinocchioConstraintSolver:
     """``pin.constraintDynamics`` on a robot's closures, with its data allocated once.
 
+    The closures are the robot's :attr:`~pcontrol.Robot.pinocchio_constraints`:
+    ``CONTACT_3D`` (point) and ``CONTACT_6D`` (weld), both in LOCAL_WORLD_ALIGNED, so that
+    on the closure manifold Pinocchio's constraint Jacobian is -A and its multipliers
+    ``data.lambda_c`` are minus pcontrol's, in world axes, for both kinds (measured with
+    Pinocchio 4.1, ``tests/test_spatial.py``: a weld's six values are the force and the
+    moment about frame 2's origin that the closure applies to body 2). pcontrol's
+    multipliers are therefore ``-lambda_c`` at the selected rows. (A ``CONTACT_6D`` in
+    LOCAL would give them in frame 1's axes: ``lambda = -blockdiag(R1, R1) lambda_c``.)
+
     Args:
         robot: The robot.
         mu: Proximal regularisation (> 0: the planar closures' zero rows make the

@@ -123,8 +123,21 @@ def set_model_parameters(model: pin.Model, p: np.ndarray | Sequence[float]) -> N
         )
     nb = model.njoints - 1
     for j in range(1, model.njoints):
-        model.inertias[j] = pin.Inertia.FromDynamicParameters(p[10 * (j - 1) : 10 * j])
+        model.inertias[j] = _inertia(p[10 * (j - 1) : 10 * j])
     model.armature = p[10 * nb :].copy()
+
+
+def _inertia(seg: np.ndarray) -> pin.Inertia:
+    """A body inertia from its 10 dynamic parameters, massless bodies included.
+
+    ``pin.Inertia.FromDynamicParameters`` divides the first moment by the mass (NaN for a
+    massless body); a massless body has no first moment and the same rotational inertia
+    about every point.
+    """
+    if seg[0] > 0.0:
+        return pin.Inertia.FromDynamicParameters(seg)
+    i_o = np.array([[seg[4], seg[5], seg[7]], [seg[5], seg[6], seg[8]], [seg[7], seg[8], seg[9]]])
+    return pin.Inertia(0.0, np.zeros(3), i_o)
 
 
 def link_parameters(
@@ -134,7 +147,7 @@ def link_parameters(
     p = model_parameters(model) if p is None else _check_length(model, p)
     out = []
     for j, name in enumerate(_body_names(model), start=1):
-        inertia = pin.Inertia.FromDynamicParameters(p[10 * (j - 1) : 10 * j])
+        inertia = _inertia(p[10 * (j - 1) : 10 * j])
         out.append(
             LinkParameters(
                 name, float(inertia.mass), np.array(inertia.lever), np.array(inertia.inertia)

@@ -18,11 +18,26 @@ Closure residuals (world axes), for frames 1 and 2 of a closure:
 * ``point``: H = p2 - p1 [m];
 * ``weld``: H = [p2 - p1; R1 log3(R1^T R2)] [m, rad].
 
-Their Jacobians are the LOCAL_WORLD_ALIGNED frame Jacobian differences J2 - J1 (exact for
-``point`` everywhere and for ``weld`` on the constraint manifold), and ``Adot`` the
-matching frame Jacobian time variations. Only selected rows are kept (``rows``): a planar
-loop modelled by a 3D point has an identically zero row, which must go (formulation.md,
-"A full row rank after selecting independent rows").
+Their Jacobians A = dH/dq are exact everywhere. For ``point`` and the position rows of
+``weld`` they are the LOCAL_WORLD_ALIGNED frame Jacobian differences J2 - J1. The rotation
+rows of a ``weld`` are, with r = log3(R1^T R2) and the world-axes angular Jacobians
+Jw1, Jw2 (``pin.Jlog3`` the right Jacobian of log3)::
+
+    R1 Jlog3(R1^T R2) R2^T (Jw2 - Jw1) - [R1 r]x Jw1
+
+which on the constraint manifold (R1 = R2, r = 0) is Jw2 - Jw1 again: there A is the
+LOCAL_WORLD_ALIGNED difference J2 - J1, the Jacobian of Pinocchio's ``CONTACT_6D``
+constraint in LOCAL_WORLD_ALIGNED (with the opposite sign). ``Adot`` is the time
+variation of J2 - J1 (``pin.getFrameJacobianTimeVariation``), which is dA/dt for point
+rows everywhere and for weld rotation rows on the manifold along tangent velocities
+(A v = 0), which is where :class:`pcontrol.State` needs it. The multipliers of a row
+are the force [N] (position rows) or moment [N m] (rotation rows) that the closure applies
+to body 2 (the body of frame 2), world axes, at the origin of frame 2; body 1 receives
+the opposite wrench.
+
+Only selected rows are kept (``rows``): a planar loop modelled by a 3D point has an
+identically zero row, which must go (formulation.md, "A full row rank after selecting
+independent rows").
 """
 
 from __future__ import annotations
@@ -526,6 +541,15 @@ class Robot:
                 row += 1
         self._frame_ids = tuple(frames)
         self._selector = selector
+        # selected rotation rows of welds: replaced by their exact Jacobian off the manifold
+        weld_rows, row = [], 0
+        for ci in self._closures:
+            rotation = np.flatnonzero(ci.rows >= 3)
+            if ci.closure.kind == "weld" and rotation.size:
+                i1, i2 = frames.index(ci.frame1), frames.index(ci.frame2)
+                weld_rows.append((row + rotation, i1, i2, ci))
+            row += ci.rows.size
+        self._weld_rotation_rows = tuple(weld_rows)
         self._position_selector = positions
         self._points_only = all(ci.closure.kind == "point" for ci in self._closures)
 
@@ -575,6 +599,10 @@ class Robot:
                 if ci.closure.kind == "point"
                 else pin.ContactType.CONTACT_6D
             )
+            # LOCAL_WORLD_ALIGNED for both kinds: the Jacobian is then -A on the manifold and
+            # lambda_c is minus pcontrol's multipliers, world axes (measured for CONTACT_6D
+            # with Pinocchio 4.1, tests/test_spatial.py; in LOCAL its rows would be in frame
+            # 1's axes)
             cm = pin.RigidConstraintModel(
                 ctype,
                 self._model,
@@ -582,9 +610,7 @@ class Robot:
                 fr1.placement,
                 fr2.parentJoint,
                 fr2.placement,
-                pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-                if ci.closure.kind == "point"
-                else pin.ReferenceFrame.LOCAL,
+                pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
             )
             cm.name = ci.closure.name
             models.append(cm)
@@ -766,10 +792,12 @@ class Robot:
     def pinocchio_constraints(self) -> tuple[pin.RigidConstraintModel, ...]:
         """The closures as Pinocchio (legacy) rigid constraint models, one per closure.
 
-        ``CONTACT_3D`` in LOCAL_WORLD_ALIGNED for points, ``CONTACT_6D`` in LOCAL for welds,
+        ``CONTACT_3D`` for points, ``CONTACT_6D`` for welds, both in LOCAL_WORLD_ALIGNED,
         between the closure frames' parent joints at the frames' placements. These carry all
-        rows (their residual is p1 - p2: the opposite sign of :meth:`closure_residual`);
-        they are what ``pin.constraintDynamics`` takes.
+        rows (their residual is p1 - p2: the opposite sign of :meth:`closure_residual`; on
+        the closure manifold their Jacobian is -A and their multipliers ``lambda_c`` are
+        minus pcontrol's, world axes, for both kinds); they are what
+        ``pin.constraintDynamics`` takes.
         """
         return self._pin_constraints
 
@@ -855,18 +883,43 @@ class Robot:
         return np.concatenate(parts)
 
     def closure_jacobian(self, data: pin.Data) -> np.ndarray:
-        """Selected closure Jacobian A (k, n) from ``data`` after joint Jacobians.
+        """Selected closure Jacobian A = dH/dq (k, n) from ``data`` after joint Jacobians.
 
         ``data`` must hold joint Jacobians and frame placements (``pin.computeJointJacobians``
-        + ``pin.updateFramePlacements``).
+        + ``pin.updateFramePlacements``). Exact at every configuration, on the closure
+        manifold or off it (weld rotation rows: see the module docstring).
         """
         model, lwa = self._model, pin.LOCAL_WORLD_ALIGNED
-        return self._selector @ np.vstack(
-            [pin.getFrameJacobian(model, data, f, lwa) for f in self._frame_ids]
+        stacked = np.vstack([pin.getFrameJacobian(model, data, f, lwa) for f in self._frame_ids])
+        a = self._selector @ stacked
+        for rows, i1, i2, ci in self._weld_rotation_rows:
+            a[rows] = self._weld_rotation_jacobian(data, ci, stacked, i1, i2)
+        return a
+
+    def _weld_rotation_jacobian(
+        self, data: pin.Data, ci: _ClosureIndex, stacked: np.ndarray, i1: int, i2: int
+    ) -> np.ndarray:
+        """Exact Jacobian of the selected rotation rows of a weld (internal).
+
+        d/dt [R1 log3(R1^T R2)] = R1 Jlog3(R1^T R2) R2^T (w2 - w1) - [R1 r]x w1 (world
+        angular velocities w, r = log3(R1^T R2)); on the manifold it is w2 - w1.
+        """
+        r1, r2 = data.oMf[ci.frame1].rotation, data.oMf[ci.frame2].rotation
+        relative = r1.T @ r2
+        jw1 = stacked[6 * i1 + 3 : 6 * i1 + 6]
+        jw2 = stacked[6 * i2 + 3 : 6 * i2 + 6]
+        full = (
+            r1 @ pin.Jlog3(relative) @ r2.T @ (jw2 - jw1) - pin.skew(r1 @ pin.log3(relative)) @ jw1
         )
+        return full[ci.rows[ci.rows >= 3] - 3]
 
     def closure_jacobian_time_variation(self, data: pin.Data) -> np.ndarray:
-        """Selected dA/dt (k, n) from ``data`` after ``pin.computeJointJacobiansTimeVariation``."""
+        """Selected dA/dt (k, n) from ``data`` after ``pin.computeJointJacobiansTimeVariation``.
+
+        The time variation of the LOCAL_WORLD_ALIGNED differences J2 - J1: exact for point
+        rows, and for weld rotation rows on the closure manifold along a tangent velocity
+        (A v = 0), where the correction terms of their Jacobian and its derivative vanish.
+        """
         model, lwa = self._model, pin.LOCAL_WORLD_ALIGNED
         return self._selector @ np.vstack(
             [pin.getFrameJacobianTimeVariation(model, data, f, lwa) for f in self._frame_ids]

@@ -25,12 +25,11 @@ ROBOTS: dict[str, dict[str, Any]] = {
     "4rrr": {},
     # spatial robots (pcontrol/spatial.py, urdf/dual_arm.urdf). Stewart platforms: the
     # independent coordinates are leg lengths [m] with a +-0.15 m stroke, so random states
-    # stay within +-3 cm. "speed" [m/s or rad/s] scales the random velocities of
-    # conftest.reachable_states: N(0, 1) m/s leg rates turn the
-    # passive joints at up to 12 rad/s, and the 4th-order finite differences' truncation
-    # error (h^4 |v|^5) then exceeds 1e-9 (measured: it falls 16x per halving of h, so it is
-    # truncation, not an error of A, Adot, J or Jdot); 0.2 m/s is a real leg speed. Their 21-
-    # and 27-joint tracking runs cost 1.2-1.5 s per simulated second: 2 s.
+    # stay within +-3 cm. Speed: N(0, 1) m/s leg rates turn the passive joints at up to
+    # 12 rad/s, and the 4th-order finite differences' truncation error (h^4 |v|^5) then
+    # exceeds 1e-9 (measured: it falls 16x per halving of h, so it is truncation, not an
+    # error of A, Adot, J or Jdot); 0.2 m/s is a real leg speed. Their 21- and 27-joint
+    # tracking runs cost 1.2-1.5 s per simulated second: 2 s.
     "stewart": {"spread": 0.03, "speed": 0.2, "tracking_duration": 2.0},
     "stewart_redundant": {"spread": 0.03, "speed": 0.2, "tracking_duration": 2.0},
     # the UR5 pair: N(0, 1) rad/s of arm 1 turns arm 2's pan at up to 6 rad/s, above the UR5's

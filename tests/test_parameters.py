@@ -67,3 +67,16 @@ def test_consistency_checks(seed_robot):
     )
     with pytest.raises(InvalidInputError, match="shape"):
         seed_robot.with_parameters(p[:-1])
+
+
+def test_massless_bodies_round_trip(seed_robot):
+    """A massless body (e.g. inside a universal joint) survives p -> model -> p."""
+    p = seed_robot.parameters.copy()
+    p[50:60] = 0.0  # distal3 (joint phi3) massless and inertia-free
+    robot = seed_robot.with_parameters(p)
+    assert np.all(np.isfinite(robot.parameters))
+    assert np.abs(robot.parameters - p).max() < 1e-15
+    links = link_parameters(robot.model)
+    assert links[5].name == "distal3"
+    assert links[5].mass == 0.0
+    assert np.all(np.isfinite(links[5].com))
