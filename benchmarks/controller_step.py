@@ -31,7 +31,10 @@ def setup(distribution: str = "min_norm", **options):
     ctrl = pcontrol.AdaptiveHybridController(
         robot, traj, wrong, distribution=distribution, **options
     )
-    state = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    # a state on the reference at the time of the steps (t = 0.1 s), 1 mrad off: a tracking
+    # step with the limits inactive, as all along the paper's scenario
+    ref = traj(0.1)
+    state = robot.reduced_state(ref.position + 1e-3, ref.velocity)
     force = pcontrol.forward_dynamics(state, np.zeros(3)).multipliers
     return robot, ctrl, state, force
 
@@ -143,11 +146,15 @@ def step_costs(quick: bool) -> tuple[list[dict], dict]:
         ("step, qp daqp (qpsolvers)", "qp", {"distribution_options": {"solver": "daqp"}}),
     ):
         _, c, s, f = setup(dist, **opts)
-        t = samples(
-            lambda c=c, s=s, f=f: c.step(0.1, s.q, s.v, f),
-            repeat=repeat,
-            number=max(1, number // 5),
-        )
+        x0 = c.internal_state
+
+        def one_step(c=c, s=s, f=f, x0=x0):
+            # the same step every time: the estimates are put back (repeated at a frozen
+            # state the law would keep adapting until the limits bind)
+            c._x = x0
+            c.step(0.1, s.q, s.v, f)
+
+        t = samples(one_step, repeat=repeat, number=max(1, number // 5))
         raw[label] = t
         rows.append({"what": label, **stats(t), "ratio": stats(t)["median_us"] / floor_us})
     closed = next(r for r in rows if r["what"] == "step, min_norm")["median_us"]

@@ -1089,6 +1089,42 @@ class Robot:
         q, err, _ = self._gauss_newton(q, passive, 1e-14, max_iterations, 0.5, self._data)
         return CompatibilityResult(err <= tolerance, err, q)
 
+    def assemble_actuated(
+        self,
+        actuated: np.ndarray | Sequence[float],
+        guess: np.ndarray | Sequence[float] | None = None,
+        *,
+        tolerance: float = 1e-9,
+    ) -> AssemblyResult:
+        """The configuration at given positions of ALL actuated joints.
+
+        With redundant actuation the n_a positions over-determine the mechanism: they must
+        be mutually consistent (:meth:`actuator_compatibility`), which is checked here.
+
+        Args:
+            actuated: Positions of the actuated joints (n_a,) [rad or m].
+            guess: Starting configuration (nq,); default :attr:`home`.
+            tolerance: Largest closure residual accepted [m or rad].
+
+        Raises:
+            AssemblyError: The positions are mutually inconsistent (or unreachable): it
+                carries the least-squares closure residual and configuration.
+        """
+        fit = self.actuator_compatibility(actuated, guess, tolerance=tolerance)
+        if not fit.compatible:
+            raise AssemblyError(
+                f"{self._name}: the actuated positions "
+                f"{np.array2string(np.asarray(actuated, dtype=float), precision=6)} are "
+                f"mutually inconsistent: no configuration closes the loops with them (best "
+                f"closure residual {fit.residual:.3g} > {tolerance:.1g})",
+                residual=fit.residual,
+                iterations=0,
+                q=fit.q,
+            )
+        # polish with the independent coordinates fixed at the fitted values
+        result = self.assemble(fit.q[self._qidx_i], guess=fit.q)
+        return result
+
     # ------------------------------------------------------------------ states
     def state(
         self,

@@ -259,3 +259,15 @@ def test_description_errors_in_code():
     with pytest.raises(LoopClosureError, match="cannot close") as info:
         Robot(far, loops, act, home=home)
     assert info.value.residual > 0.1
+
+
+def test_assemble_from_all_actuators(seed_robot):
+    """Consistent redundant actuator positions assemble; inconsistent ones raise."""
+    q = walk_to(seed_robot, np.array([1.1, 1.9]))
+    result = seed_robot.assemble_actuated(q[seed_robot.qidx_a])
+    assert result.residual < 1e-12
+    assert np.abs(result.q - q).max() < 1e-9
+    with pytest.raises(AssemblyError, match="mutually inconsistent") as info:
+        seed_robot.assemble_actuated(q[seed_robot.qidx_a] + np.array([0.0, 0.0, 0.05]))
+    assert info.value.residual > 1e-4
+    assert info.value.q.shape == (6,)

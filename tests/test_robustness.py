@@ -28,19 +28,23 @@ def seed():
     return pcontrol.load_robot("redundant_2dof")
 
 
-def near_boundary(robot, depth=45):
-    """A reachable state next to the workspace boundary (a leg stretched): A_d near singular.
+def near_boundary(robot, direction=(0.0, -1.0), reach=2.0, depth=45):
+    """A reachable state next to the workspace boundary: A_d near singular.
 
-    Bisection on assembly success along theta2 at theta1 = 1 (see tests/test_robot.py).
+    Bisection on assembly success along home + s * direction, s in [0, reach] (the end
+    is unreachable), walking by continuation (see tests/test_robot.py).
     """
-    reachable, unreachable, q = 2.0, 0.0, robot.home
+    home = robot.home[robot.qidx_i]
+    direction = np.asarray(direction, dtype=float)
+    reachable, unreachable, q = 0.0, reach, robot.home
     for _ in range(depth):
         mid = 0.5 * (reachable + unreachable)
         try:
             start = q[robot.qidx_i]
             q_try = q
             for s in np.linspace(0, 1, 6)[1:]:
-                q_try = robot.assemble(start + s * (np.array([1.0, mid]) - start), guess=q_try).q
+                target = home + mid * direction
+                q_try = robot.assemble(start + s * (target - start), guess=q_try).q
         except pcontrol.AssemblyError:
             unreachable = mid
             continue
@@ -99,6 +103,35 @@ def test_singularity_policies(seed):
     assert out.conditioning is None
     with pytest.raises(InvalidInputError, match="singularity policy"):
         controller(seed, near, "pray")
+
+
+def test_actuation_singularity(recwarn):
+    """The five-bar at its 'parallel' singularity (distal links in line).
+
+    With the actuated angles as coordinates it is a parametrisation singularity; with the
+    passive elbows as coordinates A_d stays regular and J_a loses rank: the actuators
+    cannot resist a motion there. Each policy does what it says.
+    """
+    robot = pcontrol.load_robot("five_bar")
+    near = near_boundary(robot, direction=(0.0, -1.0), reach=3.0)
+    assert near.conditioning.parametrisation > 1e5
+    elbows = robot.with_independent_joints(["phi1", "phi2"])
+    s = elbows.state(near.q)
+    cond = s.conditioning
+    assert cond.parametrisation < 100
+    assert cond.actuation > 1e5
+    hold = Hold(s.theta)
+    with pytest.raises(SingularConfigurationError) as info:
+        AdaptiveHybridController(elbows, hold, elbows.parameters, singularity_policy="raise").step(
+            0.0, s.q, s.v
+        )
+    assert info.value.kind == "actuation"
+    ctrl = AdaptiveHybridController(elbows, hold, elbows.parameters, singularity_policy="damped")
+    with pytest.warns(SingularityWarning, match="actuation"):
+        out = ctrl.step(0.0, s.q, s.v)
+    assert out.status.value == "damped"
+    assert np.all(np.isfinite(out.tau_a))
+    assert np.all(np.abs(out.tau_a) <= elbows.torque_upper)
 
 
 def test_damped_state_is_bounded(seed):
