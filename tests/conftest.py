@@ -70,13 +70,41 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
 
 
-def walk_to(robot: Robot, theta: np.ndarray, steps: int = 10) -> np.ndarray:
-    """Assemble at theta by continuation from the home pose (keeps the assembly mode)."""
-    start = robot.home[robot.qidx_i]
-    q = robot.home
+def walk_to(
+    robot: Robot, theta: np.ndarray, steps: int = 10, start: np.ndarray | None = None
+) -> np.ndarray:
+    """Assemble at theta by continuation from ``start`` (nq,) (default the home pose),
+    in ``steps`` warm-started steps: the assembly mode is kept."""
+    q = robot.home if start is None else start
+    origin = q[robot.qidx_i]
     for s in np.linspace(0.0, 1.0, steps + 1)[1:]:
-        q = robot.assemble(start + s * (theta - start), guess=q).q
+        q = robot.assemble(origin + s * (theta - origin), guess=q).q
     return q
+
+
+def approach_boundary(
+    robot: Robot, direction: np.ndarray, reach: float, depth: int = 45
+) -> tuple[np.ndarray, list[float]]:
+    """A configuration next to the workspace boundary along home + s * direction.
+
+    Bisection on assembly success for s in [0, reach] (``reach`` must be unreachable),
+    walking by continuation. Returns the last reachable configuration and cond(A_d) at
+    each reachable step (they grow without bound: the boundary is a singularity of A_d).
+    """
+    home = robot.home[robot.qidx_i]
+    direction = np.asarray(direction, dtype=float)
+    reachable, unreachable, q, conds = 0.0, reach, robot.home, []
+    for _ in range(depth):
+        mid = 0.5 * (reachable + unreachable)
+        try:
+            q_mid = walk_to(robot, home + mid * direction, steps=5, start=q)
+        except pcontrol.AssemblyError:
+            unreachable = mid
+            continue
+        reachable, q = mid, q_mid
+        conds.append(robot.state(q).conditioning.parametrisation)
+    assert unreachable - reachable < 1e-12, "the far end of the segment was reachable"
+    return q, conds
 
 
 def reachable_states(

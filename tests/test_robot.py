@@ -20,7 +20,7 @@ from pcontrol import (
     UnknownNameError,
 )
 
-from conftest import walk_to
+from conftest import approach_boundary, walk_to
 
 
 def paper_theta(t):
@@ -139,21 +139,9 @@ def test_drive_into_a_parametrisation_singularity(seed_robot):
     beyond, the loops cannot close. Bisection on assembly success approaches the boundary;
     cond(A_d) grows without bound: warned near it, raised at it, assembly error beyond.
     """
-    reachable, unreachable = 2.0, 0.0
-    q = seed_robot.home
     with pytest.raises(AssemblyError):
-        seed_robot.assemble([1.0, unreachable], guess=q)
-    conds = []
-    for _ in range(45):
-        mid = 0.5 * (reachable + unreachable)
-        try:
-            q_mid = walk_to_from(seed_robot, q, np.array([1.0, mid]))
-        except AssemblyError:
-            unreachable = mid
-            continue
-        reachable, q = mid, q_mid
-        conds.append(seed_robot.state(q).conditioning.parametrisation)
-    assert reachable - unreachable < 1e-12
+        seed_robot.assemble([1.0, 0.0])
+    q, conds = approach_boundary(seed_robot, np.array([0.0, -1.0]), reach=2.0)
     assert conds[-1] > 1e5 > 1e3 * conds[0]
     near = seed_robot.state(q)
     with pytest.warns(SingularityWarning) as record:
@@ -164,13 +152,6 @@ def test_drive_into_a_parametrisation_singularity(seed_robot):
         near.check_singularity(SingularityThresholds(warn=10.0, error=1e3))
     assert info.value.kind == "parametrisation"
     assert info.value.condition > 1e5
-
-
-def walk_to_from(robot, q, theta, steps=5):
-    start = q[robot.qidx_i]
-    for s in np.linspace(0, 1, steps + 1)[1:]:
-        q = robot.assemble(start + s * (theta - start), guess=q).q
-    return q
 
 
 def test_with_parameters_and_variants(seed_robot):

@@ -22,33 +22,17 @@ from pcontrol import (
 )
 from pcontrol.parameters import parameter_scales
 
+from conftest import approach_boundary
+
 
 @pytest.fixture(scope="module")
 def seed():
     return pcontrol.load_robot("redundant_2dof")
 
 
-def near_boundary(robot, direction=(0.0, -1.0), reach=2.0, depth=45):
-    """A reachable state next to the workspace boundary: A_d near singular.
-
-    Bisection on assembly success along home + s * direction, s in [0, reach] (the end
-    is unreachable), walking by continuation (see tests/test_robot.py).
-    """
-    home = robot.home[robot.qidx_i]
-    direction = np.asarray(direction, dtype=float)
-    reachable, unreachable, q = 0.0, reach, robot.home
-    for _ in range(depth):
-        mid = 0.5 * (reachable + unreachable)
-        try:
-            start = q[robot.qidx_i]
-            q_try = q
-            for s in np.linspace(0, 1, 6)[1:]:
-                target = home + mid * direction
-                q_try = robot.assemble(start + s * (target - start), guess=q_try).q
-        except pcontrol.AssemblyError:
-            unreachable = mid
-            continue
-        reachable, q = mid, q_try
+def near_boundary(robot, direction=(0.0, -1.0), reach=2.0):
+    """A state next to the workspace boundary (a leg stretched): A_d near singular."""
+    q, _ = approach_boundary(robot, np.array(direction), reach)
     return robot.state(q, np.zeros(robot.n))
 
 
