@@ -37,8 +37,15 @@ def measure(robot: pcontrol.Robot, repeat: int, number: int) -> dict:
     state = robot.reduced_state(ref.position, ref.velocity)
     force = pcontrol.forward_dynamics(state, np.zeros(robot.n_a)).multipliers
     q, v = state.q, state.v
-    st = stats(samples(lambda: robot.state(q, v), repeat=repeat, number=number))
-    step = stats(samples(lambda: ctrl.step(0.0, q, v, force), repeat=repeat, number=number))
+    x0 = ctrl.internal_state
+
+    def one_step():
+        ctrl._x = x0  # the same step every time (see controller_step.py)
+        ctrl.step(0.0, q, v, force)
+
+    state_samples = samples(lambda: robot.state(q, v), repeat=repeat, number=number)
+    step_samples = samples(one_step, repeat=repeat, number=number)
+    st, step = stats(state_samples), stats(step_samples)
     return {
         "n": robot.n,
         "k": robot.k,
@@ -48,6 +55,8 @@ def measure(robot: pcontrol.Robot, repeat: int, number: int) -> dict:
         "state_us": st["median_us"],
         "step_us": step["median_us"],
         "step_p90_us": step["p90_us"],
+        "raw_state_s": state_samples.tolist(),
+        "raw_step_s": step_samples.tolist(),
     }
 
 
