@@ -53,7 +53,7 @@ from .parameters import n_parameters, parameter_scales, physical_consistency
 from .robot import Robot, SingularityThresholds
 from .state import Conditioning, State
 from .trajectory import ReferenceSample, Trajectory
-from .validation import as_matrix, as_vector
+from .validation import as_matrix, as_spd, as_vector
 
 __all__ = [
     "DEFAULT_ADAPTATION",
@@ -88,25 +88,6 @@ thresholds (:class:`~pcontrol.SingularityThresholds`, default warn 1e3, error 1e
 
 DEFAULT_DAMPING_RATE = 40.0
 """Default K_d = rate * M_bar(home) [1/s]: the sliding variable decays at this rate."""
-
-
-def _spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
-    """A symmetric positive (semi-)definite matrix from a scalar, diagonal or matrix."""
-    mat = as_matrix(value, (size, size), name)
-    if np.abs(mat - mat.T).max(initial=0.0) > 1e-12 * max(1.0, np.abs(mat).max(initial=0.0)):
-        raise InvalidInputError(
-            f"{name} must be symmetric", name=name, expected="symmetric", received=mat
-        )
-    eig = np.linalg.eigvalsh(mat) if size else np.zeros(0)
-    if (semi and eig.min(initial=0.0) < 0) or (not semi and size and eig.min() <= 0):
-        kind = "positive semi-definite" if semi else "positive definite"
-        raise InvalidInputError(
-            f"{name} must be {kind}; its smallest eigenvalue is {eig.min():.3g}",
-            name=name,
-            expected=kind,
-            received=eig,
-        )
-    return mat
 
 
 def _check_distributor(distributor: Any, options: dict | None) -> Any:
@@ -350,7 +331,7 @@ class _HybridController:
                 if isinstance(distribution, str)
                 else _check_distributor(distribution, distribution_options)
             ),
-            W=None if torque_weight is None else _spd(torque_weight, robot.n_a, "torque_weight"),
+            W=None if torque_weight is None else as_spd(torque_weight, robot.n_a, "torque_weight"),
             force_law=force_law,
             A_f=A_f,
             K_f=as_matrix(force_law.gain, (k, k), "force gain K_f"),
@@ -510,8 +491,7 @@ class _HybridController:
                 SingularityWarning,
                 stacklevel=4,
             )
-            sigma_max = float(np.linalg.svd(state.A[:, self.cfg.robot.idx_d], compute_uv=False)[0])
-            state = state.damped(sigma_max / thresholds.warn)
+            state = state.damped(float(state.A_d_singular_values[0]) / thresholds.warn)
             warned = True
         sv = state.J_a_svd[1]
         damp_actuation = not sv[-1] > 0 or sv[0] / sv[-1] > thresholds.warn
@@ -543,8 +523,7 @@ class _HybridController:
         if rho > 0:
             qdd_ref = state.J @ a_ref + state.J_dot @ state.theta_dot
             h_hat = state.regressor_full(state.v, qdd_ref) @ p_hat
-            A = state.A
-            L = np.linalg.solve(A @ A.T, A)  # lambda = L (h - S tau_a)
+            L = state.force_map  # lambda = L (h - S tau_a)
             lam_c = lam_d - cfg.K_f @ e_f
             scale = np.sqrt(rho)
             G = scale * (L @ robot.S)
@@ -643,17 +622,17 @@ class AdaptiveHybridController(_HybridController):
         m, k, n_p = robot.m, robot.k, self._p0.size
         if adaptation is None:
             adaptation = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
-        self.Lambda1 = _spd(Lambda1, m, "Lambda1")
+        self.Lambda1 = as_spd(Lambda1, m, "Lambda1")
         if isinstance(K_d, str) and K_d == "auto":
             K_d = DEFAULT_DAMPING_RATE * robot.with_parameters(self._p0).state(robot.home).M_bar
-        self.K_d = _spd(K_d, m, "K_d")
+        self.K_d = as_spd(K_d, m, "K_d")
         adaptation = np.asarray(adaptation, dtype=float)
         if adaptation.ndim <= 1:
             diag = np.broadcast_to(adaptation, (n_p,)).astype(float)
-            _spd(diag, n_p, "adaptation gain Gamma^-1", semi=True)
+            as_spd(diag, n_p, "adaptation gain Gamma^-1", semi=True)
             self._gamma_inv: np.ndarray = diag
         else:
-            self._gamma_inv = _spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
+            self._gamma_inv = as_spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
         self.adapting = bool(np.any(self._gamma_inv))
         self.Lambda2 = (
             np.zeros((m, k)) if Lambda2 is None else as_matrix(Lambda2, (m, k), "Lambda2")
@@ -690,8 +669,8 @@ class AdaptiveHybridController(_HybridController):
                     received=self._p0,
                 )
             self._bounds = (lo, hi)
-        Q1 = _spd(np.eye(m) if Q1 is None else Q1, m, "Q1")
-        Q2 = _spd(np.eye(k) if Q2 is None else Q2, k, "Q2")
+        Q1 = as_spd(np.eye(m) if Q1 is None else Q1, m, "Q1")
+        Q2 = as_spd(np.eye(k) if Q2 is None else Q2, k, "Q2")
         # (30): P1 Lambda1 + Lambda1^T P1 = Q1; (31): P2 A_f + A_f^T P2 = -Q2
         self.P1 = scipy.linalg.solve_continuous_lyapunov(self.Lambda1.T, Q1)
         self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
@@ -785,8 +764,8 @@ class ComputedTorqueController(_HybridController):
         **options: Any,
     ) -> None:
         super().__init__(robot, trajectory, parameters, **options)
-        self.K_p = _spd(K_p, robot.m, "K_p")
-        self.K_v = _spd(K_v, robot.m, "K_v")
+        self.K_p = as_spd(K_p, robot.m, "K_p")
+        self.K_v = as_spd(K_v, robot.m, "K_v")
 
     def _motion(self, state, ref, p_hat, e_f, e_f_dot):
         e_m = state.theta - ref.position

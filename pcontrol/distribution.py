@@ -87,7 +87,7 @@ import scipy.optimize
 import scipy.sparse
 
 from .errors import InvalidInputError, SolverError, SolverNotInstalledError
-from .validation import as_matrix, as_vector
+from .validation import as_matrix, as_spd, as_vector
 
 __all__ = [
     "DISTRIBUTORS",
@@ -617,40 +617,8 @@ def _bound(value: Any, n_a: int, name: str, default: float) -> np.ndarray:
 
 def _spd(value: Any, n_a: int) -> tuple[np.ndarray, bool]:
     """W from a scalar, a diagonal (n_a,) or a matrix (n_a, n_a), checked SPD; is it I?"""
-    W = as_matrix(value, (n_a, n_a), "W")
-    eye = np.eye(n_a)
-    if np.array_equal(W, eye):
-        return eye, True
-    if np.ndim(value) <= 1:  # scalar or diagonal: positive entries
-        if (np.diagonal(W) > 0.0).all():
-            return W, False
-        raise InvalidInputError(
-            f"redistribution: W must be positive definite, got diagonal {np.diagonal(W).tolist()}",
-            name="W",
-            expected="symmetric positive definite (n_a, n_a)",
-            received=W,
-        )
-    asym = float(np.abs(W - W.T).max())
-    if asym > 1e-10 * max(1.0, float(np.abs(W).max())):
-        raise InvalidInputError(
-            f"redistribution: W must be symmetric, max |W - W^T| = {asym:.3g}",
-            name="W",
-            expected="symmetric positive definite (n_a, n_a)",
-            received=W,
-        )
-    if asym:
-        W = 0.5 * (W + W.T)
-    try:
-        np.linalg.cholesky(W)
-    except np.linalg.LinAlgError:
-        raise InvalidInputError(
-            "redistribution: W must be positive definite (Cholesky failed; eigenvalues "
-            f"{np.linalg.eigvalsh(W).tolist()})",
-            name="W",
-            expected="symmetric positive definite (n_a, n_a)",
-            received=W,
-        ) from None
-    return W, False
+    W = as_spd(value, n_a, "W")
+    return W, bool(np.array_equal(W, np.eye(n_a)))
 
 
 # ---------------------------------------------------------------------- helpers

@@ -77,9 +77,8 @@ def forward_dynamics(
     theta_ddot = np.linalg.solve(state.M_bar, J.T @ (tau - bias))
     q_ddot = J @ theta_ddot + J_dot_qd
     residual = state.M @ q_ddot + state.nonlinear_effects - tau  # = A^T lambda
-    A = state.A
-    lam = np.linalg.solve(A @ A.T, A @ residual)
-    return ForwardDynamics(theta_ddot, q_ddot, lam, A.T @ lam)
+    lam = state.force_map @ residual
+    return ForwardDynamics(theta_ddot, q_ddot, lam, state.A.T @ lam)
 
 
 class PinocchioDynamics(NamedTuple):

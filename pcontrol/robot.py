@@ -666,14 +666,6 @@ class Robot:
         return tuple(self._model.names)[1:]
 
     @property
-    def velocity_names(self) -> tuple[str, ...]:
-        """Name of the joint of each velocity coordinate (n,)."""
-        names = []
-        for jid in range(1, self._model.njoints):
-            names += [self._model.names[jid]] * self._model.nvs[jid]
-        return tuple(names)
-
-    @property
     def actuated_joints(self) -> tuple[str, ...]:
         """Names of the actuated joints, in the order of ``tau_a``."""
         return self._actuated

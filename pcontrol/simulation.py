@@ -370,11 +370,12 @@ class Simulator:
         self._p_true = plant.parameters
 
     # ------------------------------------------------------------------ plant
-    def _reduced(self, theta, theta_dot, tau_a):
+    def _plant_state(self, theta, theta_dot):
+        """The plant's state at reduced coordinates: assembled (warm start), loop gap tracked."""
         state = self.plant.reduced_state(theta, theta_dot, guess=self._guess)
         self._guess = state.q
         self._closure_max = max(self._closure_max, float(np.abs(state.residual).max()))
-        return state, forward_dynamics(state, tau_a)
+        return state
 
     def _controller_state(self, state):
         if self.controller.robot is self.plant:
@@ -464,82 +465,65 @@ class Simulator:
         )
 
     def _run_sampled(self, theta, theta_dot, n_steps, period, log, progress):
-        ctrl, h = self.controller, self.plant_step
+        ctrl, h, m = self.controller, self.plant_step, self.plant.m
         tau_prev = np.zeros(self.plant.n_a)
+        y = np.concatenate([theta, theta_dot])
         with self._progress(n_steps, progress) as bar:
             for k in range(n_steps + 1):
                 t = k * period
-                state, fd_prev = self._reduced(theta, theta_dot, tau_prev)
-                force = fd_prev.multipliers if self.measure_force else None
+                state = self._plant_state(y[:m], y[m:])
+                force = (
+                    forward_dynamics(state, tau_prev).multipliers if self.measure_force else None
+                )
                 out = ctrl.step(t, *self._sensor(state.q, state.v, force))
                 tau = out.tau_a
                 fd = forward_dynamics(state, tau)
                 self._log(log, t, state, out, fd)
                 if k == n_steps:
                     break
-                first = fd.theta_ddot  # the first stage of the first substep is known
+
+                def deriv(_, z, tau=tau):
+                    s = self._plant_state(z[:m], z[m:])
+                    return np.concatenate([z[m:], forward_dynamics(s, tau).theta_ddot])
+
+                k1 = np.concatenate([y[m:], fd.theta_ddot])  # the first stage is known
                 for _ in range(self.substeps):
-                    theta, theta_dot = self._rk4(theta, theta_dot, tau, h, first)
-                    first = None
+                    y = _rk4(deriv, 0.0, y, h, k1=k1)
+                    k1 = None
                 tau_prev = tau
                 bar.update()
 
-    def _rk4(self, theta, theta_dot, tau, h, first_acc=None):
-        """One RK4 step of the reduced plant under constant torques."""
-
-        def acc(th, thd):
-            return self._reduced(th, thd, tau)[1].theta_ddot
-
-        k1v = theta_dot
-        k1a = acc(theta, theta_dot) if first_acc is None else first_acc
-        k2v = theta_dot + 0.5 * h * k1a
-        k2a = acc(theta + 0.5 * h * k1v, k2v)
-        k3v = theta_dot + 0.5 * h * k2a
-        k3a = acc(theta + 0.5 * h * k2v, k3v)
-        k4v = theta_dot + h * k3a
-        k4a = acc(theta + h * k3v, k4v)
-        theta = theta + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        theta_dot = theta_dot + h / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
-        return theta, theta_dot
-
     def _run_continuous(self, theta, theta_dot, n_steps, log, progress):
-        ctrl, h = self.controller, self.plant_step
-        x = ctrl.internal_state
+        ctrl, h, m = self.controller, self.plant_step, self.plant.m
+        n_x = ctrl.internal_state.size
+        y = np.concatenate([theta, theta_dot, ctrl.internal_state])
         last_force = [None]
 
-        def f(t, th, thd, xc):
-            state = self.plant.reduced_state(th, thd, guess=self._guess)
-            self._guess = state.q
-            self._closure_max = max(self._closure_max, float(np.abs(state.residual).max()))
-            ev = ctrl.evaluate(t, self._controller_state(state), last_force[0], xc)
+        def closed_loop(t, z):
+            """Plant and controller at (t, z): state, controller evaluation, dynamics."""
+            state = self._plant_state(z[:m], z[m : 2 * m])
+            ev = ctrl.evaluate(t, self._controller_state(state), last_force[0], z[2 * m :])
             fd = forward_dynamics(state, ev.output.tau_a)
             if self.measure_force:
                 last_force[0] = fd.multipliers
             return state, ev, fd
 
+        def deriv(t, z):
+            _, ev, fd = closed_loop(t, z)
+            return np.concatenate([z[m : 2 * m], fd.theta_ddot, ev.x_dot])
+
         with self._progress(n_steps, progress) as bar:
             for k in range(n_steps + 1):
                 t = k * h
-                state, ev, fd = f(t, theta, theta_dot, x)
+                state, ev, fd = closed_loop(t, y)
                 self._log(log, t, state, ev.output, fd)
                 if k == n_steps:
                     break
-                k1 = (theta_dot, fd.theta_ddot, ev.x_dot)
-                _, ev2, fd2 = f(
-                    t + h / 2, theta + h / 2 * k1[0], theta_dot + h / 2 * k1[1], x + h / 2 * k1[2]
-                )
-                k2 = (theta_dot + h / 2 * k1[1], fd2.theta_ddot, ev2.x_dot)
-                _, ev3, fd3 = f(
-                    t + h / 2, theta + h / 2 * k2[0], theta_dot + h / 2 * k2[1], x + h / 2 * k2[2]
-                )
-                k3 = (theta_dot + h / 2 * k2[1], fd3.theta_ddot, ev3.x_dot)
-                _, ev4, fd4 = f(t + h, theta + h * k3[0], theta_dot + h * k3[1], x + h * k3[2])
-                k4 = (theta_dot + h * k3[1], fd4.theta_ddot, ev4.x_dot)
-                theta = theta + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-                theta_dot = theta_dot + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-                x = ctrl.project(x + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]))
+                k1 = np.concatenate([y[m : 2 * m], fd.theta_ddot, ev.x_dot])
+                y = _rk4(deriv, t, y, h, k1=k1)
+                y[2 * m :] = ctrl.project(y[2 * m :])
                 bar.update()
-        ctrl.internal_state = x
+        ctrl.internal_state = y[2 * m : 2 * m + n_x]
 
     def _run_pinocchio(self, theta, theta_dot, n_steps, period, log, progress):
         import pinocchio as pin
@@ -547,44 +531,61 @@ class Simulator:
         plant, ctrl, h = self.plant, self.controller, self.plant_step
         solver = PinocchioConstraintSolver(plant, baumgarte=self.baumgarte)
         start = plant.reduced_state(theta, theta_dot, guess=self._guess)
-        q, v = start.q.copy(), start.v.copy()
+        nq, n = plant.nq, plant.n
+        y = np.concatenate([start.q, start.v])
         model = plant.model
         tau_prev = np.zeros(plant.n_a)
         S = plant.S
 
-        def acc(qq, vv, tau):
-            return solver(qq, vv, S @ tau)
+        def on_manifold(z, dz):
+            """z = (q, v) moved by the tangent dz = (dq, dv): q through pin.integrate."""
+            return np.concatenate([pin.integrate(model, z[:nq], dz[:n]), z[nq:] + dz[n:]])
 
         with self._progress(n_steps, progress) as bar:
             for k in range(n_steps + 1):
                 t = k * period
-                prev = acc(q, v, tau_prev)
-                force = prev.multipliers if self.measure_force else None
+                q, v = y[:nq], y[nq:]
+                force = solver(q, v, S @ tau_prev).multipliers if self.measure_force else None
                 out = ctrl.step(t, *self._sensor(q, v, force))
                 tau = out.tau_a
                 state = plant.state(q, v)
                 self._closure_max = max(self._closure_max, float(np.abs(state.residual).max()))
-                dyn = acc(q, v, tau)
-                fd = _Multipliers(dyn.multipliers)
-                self._log(log, t, state, out, fd)
+                dyn = solver(q, v, S @ tau)
+                self._log(log, t, state, out, _Multipliers(dyn.multipliers))
                 if k == n_steps:
                     break
+
+                def deriv(_, z, tau=tau):
+                    return np.concatenate([z[nq:], solver(z[:nq], z[nq:], S @ tau).q_ddot])
+
+                k1 = np.concatenate([v, dyn.q_ddot])  # the first stage is known
                 for _ in range(self.substeps):
-                    a1 = acc(q, v, tau).q_ddot
-                    v1 = v
-                    a2 = acc(pin.integrate(model, q, 0.5 * h * v1), v + 0.5 * h * a1, tau).q_ddot
-                    v2 = v + 0.5 * h * a1
-                    a3 = acc(pin.integrate(model, q, 0.5 * h * v2), v + 0.5 * h * a2, tau).q_ddot
-                    v3 = v + 0.5 * h * a2
-                    v4 = v + h * a3
-                    a4 = acc(pin.integrate(model, q, h * v3), v4, tau).q_ddot
-                    q = pin.integrate(model, q, h / 6 * (v1 + 2 * v2 + 2 * v3 + v4))
-                    v = v + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-                    self._closure_max = max(
-                        self._closure_max, float(np.abs(plant.residual(q)).max())
-                    )
+                    y = _rk4(deriv, 0.0, y, h, k1=k1, add=on_manifold)
+                    k1 = None
+                    residual = plant.residual(y[:nq])
+                    self._closure_max = max(self._closure_max, float(np.abs(residual).max()))
                 tau_prev = tau
                 bar.update()
+
+
+def _rk4(deriv, t, y, h, *, k1=None, add=None):
+    """One step of the classical fourth-order Runge-Kutta method.
+
+    Args:
+        deriv: (t, y) -> dy/dt, a tangent vector.
+        t: Time at the start of the step [s].
+        y: State at the start.
+        h: Step [s].
+        k1: deriv(t, y) if already known.
+        add: (y, dy) -> y moved by the tangent dy (default y + dy; a Lie-group update such
+            as ``pin.integrate`` for configurations).
+    """
+    add = (lambda a, b: a + b) if add is None else add
+    k1 = deriv(t, y) if k1 is None else k1
+    k2 = deriv(t + h / 2, add(y, h / 2 * k1))
+    k3 = deriv(t + h / 2, add(y, h / 2 * k2))
+    k4 = deriv(t + h, add(y, h * k3))
+    return add(y, h / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
 
 
 class _Multipliers:

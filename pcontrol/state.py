@@ -187,16 +187,30 @@ class State:
         robot = self.robot
         if robot.r == 0:
             return np.zeros((robot.k, 0))
-        A = self.A
-        D = np.linalg.solve(A @ A.T, A[:, robot.idx_a] @ self.actuation_null_space)
+        D = self.force_map[:, robot.idx_a] @ self.actuation_null_space
         if robot.r == 1:
             return D / np.sqrt(D[:, 0] @ D[:, 0])
         return np.linalg.qr(D)[0]
 
     @cached_property
+    def force_map(self) -> np.ndarray:
+        r"""L = :math:`(AA^T)^{-1}A` (k, n): the multipliers of a generalised constraint force.
+
+        For f in range(A^T), :math:`f = A^T\lambda \iff \lambda = Lf` (the closure
+        forces that a joint-space force f stands for).
+        """
+        A = self.A
+        return np.linalg.solve(A @ A.T, A)
+
+    @cached_property
+    def A_d_singular_values(self) -> np.ndarray:
+        """Singular values of A_d (k,), largest first."""
+        return np.linalg.svd(self._A_d, compute_uv=False)
+
+    @cached_property
     def conditioning(self) -> Conditioning:
         """Condition numbers of A_d (parametrisation) and J_a (actuation)."""
-        sd = np.linalg.svd(self._A_d, compute_uv=False)
+        sd = self.A_d_singular_values
         sa = self.J_a_svd[1]
         return Conditioning(
             float(sd[0] / sd[-1]) if sd[-1] > 0 else float("inf"),

@@ -8,7 +8,7 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["as_matrix", "as_vector"]
+__all__ = ["as_matrix", "as_spd", "as_vector"]
 
 
 def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> np.ndarray:
@@ -78,6 +78,39 @@ def as_matrix(value: Any, shape: tuple[int, int], name: str) -> np.ndarray:
         )
     _check_finite(arr, name, False)
     return arr
+
+
+def as_spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
+    """A symmetric positive definite (or semi-definite) matrix, checked.
+
+    A scalar is read as that scalar times the identity, a vector as a diagonal.
+    Asymmetry up to 1e-10 (relative) is rounding: the matrix is symmetrised.
+
+    Raises:
+        InvalidInputError: Wrong shape, non-finite, not symmetric, or not positive
+            (semi-)definite; the error carries ``name``, ``expected`` and ``received``.
+    """
+    mat = as_matrix(value, (size, size), name)
+    asym = float(np.abs(mat - mat.T).max(initial=0.0))
+    if asym > 1e-10 * max(1.0, float(np.abs(mat).max(initial=0.0))):
+        raise InvalidInputError(
+            f"{name} must be symmetric, max |M - M^T| = {asym:.3g}",
+            name=name,
+            expected="symmetric",
+            received=mat,
+        )
+    if asym:
+        mat = 0.5 * (mat + mat.T)
+    eig = np.linalg.eigvalsh(mat) if size else np.zeros(0)
+    if (semi and eig.min(initial=0.0) < 0) or (not semi and size and eig.min() <= 0):
+        kind = "positive semi-definite" if semi else "positive definite"
+        raise InvalidInputError(
+            f"{name} must be {kind}; its smallest eigenvalue is {eig.min():.3g}",
+            name=name,
+            expected=kind,
+            received=eig,
+        )
+    return mat
 
 
 def _check_finite(arr: np.ndarray, name: str, allow_inf: bool) -> None:

@@ -43,7 +43,10 @@ def test_distribution_quick(tmp_path):
     } <= methods
     for row in data["rows"]:
         assert row["median_us"] > 0
-        assert row["limit_violation_Nm"] <= 1e-6  # the naive solve_qp may violate by its tolerance
+        if not row["method"].startswith("solve_qp rebuilt"):
+            # pcontrol's methods never violate a limit; the naive call's violation (its
+            # solver's default tolerance) is what the benchmark reports
+            assert row["limit_violation_Nm"] == 0.0
     exact = [r for r in data["rows"] if r["method"].startswith(("qp osqp in place", "qp quadprog"))]
     assert all(r["max_diff_to_exact_Nm"] < 1e-6 for r in exact)
     assert (tmp_path / "d.png").stat().st_size > 1000

@@ -45,7 +45,9 @@ def test_adaptive_tracking_with_ten_percent_error(robot, record_property):
     last = float(np.sqrt(np.mean(err[res.t > duration - 1.0] ** 2)))
     record_property("rms_error_first_last_second", [first, last])
     amplitude = float(np.abs(traj.amplitude).max())
-    assert err.max() < 0.05 * amplitude
-    assert last < first
+    # measured on the bundled robots: max error 0.5-1.2 % of the amplitude, last second
+    # 0.32-0.80 x the first
+    assert err.max() < 0.025 * amplitude
+    assert last < 0.9 * first
     assert res.closure_residual_max < 1e-9
     assert res.metrics()["limit_violation_Nm"] == 0.0

@@ -54,7 +54,7 @@ def test_reproduce_end_to_end(tmp_path, capsys):
     adaptive = [r for r in runs if r["controller"] == "adaptive_hybrid"]
     reference = adaptive[0]["rms_error_rad"]
     for r in adaptive[1:]:
-        assert max(abs(a - b) for a, b in zip(r["rms_error_rad"], reference, strict=True)) < 1e-6
+        assert max(abs(a - b) for a, b in zip(r["rms_error_rad"], reference, strict=True)) < 1e-10
     assert len(list((out / "runs").glob("*.npz"))) == len(runs)
 
 
