@@ -43,7 +43,7 @@ def kernel_floor(robot, state) -> callable:
     """The Pinocchio calls one step makes, alone (same arguments, no Python around them)."""
     model, data = robot.model, robot.model.createData()
     q, v = state.q, state.v
-    frames = robot._frame_ids
+    frames = robot.kinematics.frame_ids
     lwa = pin.LOCAL_WORLD_ALIGNED
     zero = np.zeros(robot.n)
     w, a = np.ones(robot.n), np.ones(robot.n)
@@ -169,7 +169,7 @@ def direct_pinocchio_loop(robot, ctrl, duration, h):
     model = robot.model
     data = model.createData()
     cms = pin.StdVec_RigidConstraintModel()
-    for c in robot.pinocchio_constraints:
+    for c in robot.kinematics.pinocchio_constraints:
         c = pin.RigidConstraintModel(c)
         gains = c.m_baumgarte_parameters
         gains.Kp, gains.Kd = 400.0, 40.0

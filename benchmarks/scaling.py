@@ -1,7 +1,7 @@
 """State update and controller step cost against robot size; fitted exponent.
 
 Generated planar mechanisms with 3 to 8 two-link legs meeting at an end effector
-(``pcontrol.builders.planar_legs``: n = 2 x legs joints, r = legs - 2) and the bundled
+(``pcontrol.robots.planar_legs``: n = 2 x legs joints, r = legs - 2) and the bundled
 spatial robots (Stewart platforms, the dual arm) when they exist. For each robot: the
 State construction (kinematics, A, J, Jdot) and one full adaptive hybrid controller step
 with the closed-form redistribution, medians of repeated calls at the home pose. The cost
@@ -19,7 +19,7 @@ import pcontrol
 
 
 def robots(quick: bool) -> list[tuple[str, pcontrol.Robot]]:
-    from pcontrol.builders import planar_legs
+    from pcontrol.robots import planar_legs
 
     legs = (3, 5, 8) if quick else (3, 4, 5, 6, 7, 8)
     out = [(f"planar {k} legs", planar_legs(k)) for k in legs]

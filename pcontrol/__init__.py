@@ -6,20 +6,25 @@ The method is "Hybrid Position/Force Adaptive Control of Redundantly Actuated Pa
 Manipulators" (projection of the constrained dynamics onto the configuration and
 constraint-force subspaces, an adaptive hybrid law, minimum-norm torque redistribution).
 
-Layers, bottom to top:
+Subpackages, bottom to top (each imports only those below it; ``docs/architecture.md``):
 
-* :class:`Robot` (description, immutable): open tree + :class:`LoopClosure` s + actuation;
-  :func:`load_robot` reads URDF (with a ``pcontrol:closed_chain`` element) or MJCF.
-* :class:`State` (working state at one (q, v)): A, J, Jdot, M, C, N, P_omega, reduced
-  dynamics, regressor; :func:`forward_dynamics`.
-* Control: :class:`AdaptiveHybridController` (the paper's law) and
-  :class:`ComputedTorqueController` (baseline), with a :class:`ForceLaw` and a torque
-  redistribution (:class:`MinimumNorm`, :class:`ExactBounded`, :class:`QuadraticProgram`).
-* :class:`Simulator` runs a controller on the true plant; :mod:`pcontrol.reproduce` is the
-  paper's section 5 scenario (``pcontrol reproduce``).
+* foundation: :mod:`pcontrol.errors` (the exception tree), :mod:`pcontrol.validation`
+  (input checks), :mod:`pcontrol.trajectory` (references as functions of time);
+* :mod:`pcontrol.model`: :class:`Robot` (description, immutable: open tree +
+  :class:`LoopClosure` s + actuation), closure kinematics and assembly, :class:`State`
+  (the working state at one (q, v): A, J, Jdot, M, C, N, P_omega, reduced dynamics,
+  regressor), :func:`forward_dynamics`, parameters, the URDF / MJCF readers;
+* :mod:`pcontrol.distribution`: torque redistribution (:class:`MinimumNorm`,
+  :class:`ExactBounded`, :class:`QuadraticProgram`, :class:`InPlaceOSQP`);
+* :mod:`pcontrol.control`: :class:`AdaptiveHybridController` (the paper's law),
+  :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`;
+* :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
+* :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`;
+* :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
+  the command line.
 """
 
-from .controller import (
+from .control import (
     AdaptiveHybridController,
     ComputedTorqueController,
     ControlOutput,
@@ -27,7 +32,6 @@ from .controller import (
     Lyapunov,
     default_parameter_bounds,
 )
-from .description import bundled_robots, load_robot
 from .distribution import (
     Distribution,
     DistributionProblem,
@@ -37,12 +41,6 @@ from .distribution import (
     MinimumNorm,
     QuadraticProgram,
     make_distributor,
-)
-from .dynamics import (
-    ForwardDynamics,
-    PinocchioConstraintSolver,
-    constraint_dynamics,
-    forward_dynamics,
 )
 from .errors import (
     AssemblyError,
@@ -56,16 +54,26 @@ from .errors import (
     SolverNotInstalledError,
     UnknownNameError,
 )
-from .parameters import (
+from .model import (
+    AssemblyResult,
+    CompatibilityResult,
+    Conditioning,
+    ForwardDynamics,
     LinkParameters,
+    LoopClosure,
+    PinocchioConstraintSolver,
+    Robot,
+    SingularityThresholds,
+    State,
+    constraint_dynamics,
+    forward_dynamics,
     link_parameters,
     parameter_scales,
     parameters_from_links,
     perturb_parameters,
 )
-from .robot import AssemblyResult, CompatibilityResult, LoopClosure, Robot, SingularityThresholds
+from .robots import bundled_robots, load_robot
 from .simulation import Faults, SimulationResult, Simulator, check_reference
-from .state import Conditioning, State
 from .trajectory import Polynomial, ReferenceSample, SampledTrajectory, Sinusoid, paper_trajectory
 
 __version__ = "0.1.0"

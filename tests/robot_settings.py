@@ -11,7 +11,7 @@ DEFAULTS: dict[str, Any] = {
     "spread": 0.2,
     # standard deviation of the random independent velocities [rad/s or m/s]
     "speed": 1.0,
-    # duration [s] of the closed-loop tracking test (tests/test_family.py)
+    # duration [s] of the closed-loop tracking test (tests/robots/test_family.py)
     "tracking_duration": 4.0,
 }
 

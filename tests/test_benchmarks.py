@@ -61,7 +61,7 @@ def test_controller_step_quick(tmp_path):
 
 
 def test_scaling_quick(tmp_path):
-    pytest.importorskip("pcontrol.builders")
+    pytest.importorskip("pcontrol.robots")
     data = run_quick("scaling", tmp_path)
     assert len(data["rows"]) >= 3
     assert "planar_step" in data["fits"]

@@ -7,7 +7,7 @@
   tool flange tool0); arm 2's flange is welded to the box's far face (a 6D weld closure).
 
   This file is a URDF only after composition (its object joint hangs off arm1_tool0, an
-  included link): pcontrol.description.composed_urdf("dual_arm") returns the complete URDF.
+  included link): pcontrol.robots.composed_urdf("dual_arm") returns the complete URDF.
 
   Dimensions: bases at (-0.4, 0, 0) m (arm 1, facing +x) and (0.4, 0, 0) m (arm 2, turned
   by pi about z, facing -x); the box 0.20 m along the grasp axis (the tools' z), 0.15 m x

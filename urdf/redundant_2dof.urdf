@@ -4,7 +4,7 @@
   "Hybrid Position/Force Adaptive Control of Redundantly Actuated Parallel Manipulators"
   (section 3, Fig. 2), described as an OPEN TREE. The loops (the three leg tips meet at the
   end effector) and the actuation are in the pcontrol:closed_chain element at the end
-  (see docs in pcontrol/description.py); URDF parsers ignore it.
+  (format: pcontrol/model/urdf.py); URDF parsers ignore it.
 
   The paper publishes no dimensions; these are pcontrol's (issue 2):
   base pivots A1 = (0, 0), A2 = (0.45, 0), A3 = (0.225, -0.390) m (an equilateral triangle),

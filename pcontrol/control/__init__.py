@@ -1,0 +1,34 @@
+"""The control layer: the paper's hybrid position/force law and its baselines.
+
+It holds the shared step pipeline (:mod:`~pcontrol.control.base`: state, singularity
+policy, motion law, force law, redistribution, :class:`ControlOutput`), the adaptive law
+(:class:`AdaptiveHybridController`, the paper's (21), (22), (28), its Lyapunov function
+(29)), the computed-torque baseline (:class:`ComputedTorqueController`) and the force law
+(:class:`ForceLaw`, the paper's (23)). It may import the model and distribution layers and
+pcontrol's foundation modules, nothing above them (not the simulator).
+"""
+
+from .adaptive import (
+    DEFAULT_ADAPTATION,
+    DEFAULT_DAMPING_RATE,
+    AdaptiveHybridController,
+    Lyapunov,
+    default_parameter_bounds,
+)
+from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, HybridControllerBase
+from .computed_torque import ComputedTorqueController
+from .force_law import ForceLaw
+
+__all__ = [
+    "DEFAULT_ADAPTATION",
+    "DEFAULT_DAMPING_RATE",
+    "SINGULARITY_POLICIES",
+    "AdaptiveHybridController",
+    "ComputedTorqueController",
+    "ControlEvaluation",
+    "ControlOutput",
+    "ForceLaw",
+    "HybridControllerBase",
+    "Lyapunov",
+    "default_parameter_bounds",
+]

@@ -1,0 +1,241 @@
+r"""The paper's adaptive hybrid position/force controller (sections 3-4).
+
+The motion law (21), (22) in the Slotine-Li form of ``docs/formulation.md``, the
+adaptation (28) (explicit Euler at the sampling period, then projected onto parameter
+bounds) and the Lyapunov function (29) with P1, P2 from (30)-(31).
+
+Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
+:mod:`pcontrol.model`, :mod:`pcontrol.control.base`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import InvalidInputError
+from ..model import Robot
+from ..model.parameters import n_parameters, parameter_scales
+from ..trajectory import Trajectory
+from ..validation import as_matrix, as_spd, as_vector
+from .base import ControlOutput, HybridControllerBase
+
+__all__ = [
+    "DEFAULT_ADAPTATION",
+    "DEFAULT_DAMPING_RATE",
+    "AdaptiveHybridController",
+    "Lyapunov",
+    "default_parameter_bounds",
+]
+
+
+DEFAULT_ADAPTATION = 20.0
+"""Default relative adaptation rate gamma: Gamma^-1 = gamma * diag(parameter_scales**2)."""
+
+DEFAULT_DAMPING_RATE = 40.0
+"""Default K_d = rate * M_bar(home) [1/s]: the sliding variable decays at this rate."""
+
+
+def default_parameter_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds that keep estimates physical: masses, diagonal inertias, armatures >= 0.
+
+    Returns ``(lower, upper)`` (n_p,) with 0 as the lower bound of each body's mass and of
+    its Ixx, Iyy, Izz (about the joint origin, always >= 0 for a real body) and of every
+    armature; everything else is unbounded.
+    """
+    n_p = n_parameters(robot.model)
+    lower = np.full(n_p, -np.inf)
+    upper = np.full(n_p, np.inf)
+    n_bodies = robot.model.njoints - 1
+    for b in range(n_bodies):
+        lower[10 * b + np.array([0, 4, 6, 9])] = 0.0
+    lower[10 * n_bodies :] = 0.0
+    return lower, upper
+
+
+class Lyapunov(NamedTuple):
+    """Terms of the paper's Lyapunov function (29).
+
+    Attributes:
+        kinetic: 1/2 r^T M_bar r.
+        parameter: 1/2 p~^T Gamma p~ (NaN when adaptation is off).
+        position: 1/2 e_m^T P1 e_m.
+        force: 1/2 e_f^T P2 e_f.
+        total: The sum (29).
+        motion: kinetic + parameter, non-increasing in continuous time with Lambda2 = 0.
+    """
+
+    kinetic: float
+    parameter: float
+    position: float
+    force: float
+    total: float
+    motion: float
+
+
+class AdaptiveHybridController(HybridControllerBase):
+    r"""The paper's adaptive hybrid position/force controller (sections 3-4).
+
+    Args:
+        robot: The robot (its kinematics; the dynamics come from the estimates).
+        trajectory: Reference of the independent coordinates (size m).
+        parameters: Initial estimate p_hat(0) (n_p,), e.g. a perturbed
+            ``robot.parameters``.
+        Lambda1: Sliding-surface gain (m, m) SPD, or scalar/diagonal [1/s]; default 20.
+        K_d: Damping gain (m, m) SPD [N m s/rad]. Default ``"auto"``:
+            ``DEFAULT_DAMPING_RATE * M_bar`` with the initial estimate's M_bar at the home
+            pose, a uniform rate (40 1/s) of the sliding variable whatever the robot's size.
+        adaptation: Gamma^-1 (n_p, n_p) positive semi-definite, or scalar/diagonal;
+            0 turns adaptation off (the "augmented PD" baseline). Default
+            ``20 * parameter_scales(model, parameters)**2``: every parameter adapted at the
+            same relative rate (see :func:`pcontrol.model.parameters.parameter_scales`).
+        Lambda2: Force-to-motion coupling (m, k) of (21) [rad/(N s^2)]; default 0.
+        parameter_bounds: ``(lower, upper)`` (n_p,) box the estimates are projected on
+            after each update; default :func:`default_parameter_bounds`; ``None`` for none.
+        Q1, Q2: Right-hand sides of the Lyapunov equations (30), (31) for P1, P2 (default I).
+        period: Sampling period [s] (the adaptation is integrated with it).
+        distribution: ``"min_norm"``, ``"exact_bounded"`` or ``"qp"``, or a distributor
+            object (e.g. ``pcontrol.InPlaceOSQP()``: callable on a
+            :class:`~pcontrol.DistributionProblem`, with a ``name``).
+        distribution_options: Passed to :func:`~pcontrol.make_distributor` with a name
+            (e.g. ``{"solver": "proxqp"}`` or ``{"in_place": True}``).
+        torque_weight: W (n_a, n_a) SPD in 1/2 tau_a^T W tau_a; default I.
+        force_law: The force law; default :class:`ForceLaw` () (minimum-norm torques).
+        singularity: Thresholds (default the robot's).
+        singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``
+            (:data:`SINGULARITY_POLICIES`).
+        name: Name reported in results (default ``"adaptive_hybrid"``).
+    """
+
+    name = "adaptive_hybrid"
+
+    def __init__(
+        self,
+        robot: Robot,
+        trajectory: Trajectory,
+        parameters: np.ndarray | Sequence[float],
+        *,
+        Lambda1: Any = 20.0,
+        K_d: Any = "auto",
+        adaptation: Any = None,
+        Lambda2: Any = None,
+        parameter_bounds: tuple[np.ndarray, np.ndarray] | str | None = "physical",
+        Q1: Any = None,
+        Q2: Any = None,
+        **options: Any,
+    ) -> None:
+        super().__init__(robot, trajectory, parameters, **options)
+        m, k, n_p = robot.m, robot.k, self._p0.size
+        if adaptation is None:
+            adaptation = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
+        self.Lambda1 = as_spd(Lambda1, m, "Lambda1")
+        if isinstance(K_d, str) and K_d == "auto":
+            K_d = DEFAULT_DAMPING_RATE * robot.with_parameters(self._p0).state(robot.home).M_bar
+        self.K_d = as_spd(K_d, m, "K_d")
+        adaptation = np.asarray(adaptation, dtype=float)
+        if adaptation.ndim <= 1:
+            diag = np.broadcast_to(adaptation, (n_p,)).astype(float)
+            as_spd(diag, n_p, "adaptation gain Gamma^-1", semi=True)
+            self._gamma_inv: np.ndarray = diag
+        else:
+            self._gamma_inv = as_spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
+        self.adapting = bool(np.any(self._gamma_inv))
+        self.Lambda2 = (
+            np.zeros((m, k)) if Lambda2 is None else as_matrix(Lambda2, (m, k), "Lambda2")
+        )
+        if isinstance(parameter_bounds, str):
+            if parameter_bounds != "physical":
+                raise InvalidInputError(
+                    "parameter_bounds must be 'physical', None or (lower, upper), got "
+                    f"{parameter_bounds!r}",
+                    name="parameter_bounds",
+                    expected=("physical", None, "(lower, upper)"),
+                    received=parameter_bounds,
+                )
+            parameter_bounds = default_parameter_bounds(robot)
+        if parameter_bounds is None:
+            self._bounds = None
+        else:
+            lo = as_vector(parameter_bounds[0], n_p, "parameter lower bounds", allow_inf=True)
+            hi = as_vector(parameter_bounds[1], n_p, "parameter upper bounds", allow_inf=True)
+            if np.any(lo > hi):
+                raise InvalidInputError(
+                    "parameter lower bounds above the upper ones at "
+                    f"{np.flatnonzero(lo > hi).tolist()}",
+                    name="parameter_bounds",
+                    expected="lower <= upper",
+                    received=(lo, hi),
+                )
+            if np.any(self._p0 < lo) or np.any(self._p0 > hi):
+                raise InvalidInputError(
+                    "the initial estimate lies outside the parameter bounds at "
+                    f"{np.flatnonzero((self._p0 < lo) | (self._p0 > hi)).tolist()}",
+                    name="parameters",
+                    expected="within bounds",
+                    received=self._p0,
+                )
+            self._bounds = (lo, hi)
+        Q1 = as_spd(np.eye(m) if Q1 is None else Q1, m, "Q1")
+        Q2 = as_spd(np.eye(k) if Q2 is None else Q2, k, "Q2")
+        # (30): P1 Lambda1 + Lambda1^T P1 = Q1; (31): P2 A_f + A_f^T P2 = -Q2
+        self.P1 = scipy.linalg.solve_continuous_lyapunov(self.Lambda1.T, Q1)
+        self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
+
+    def project(self, x: np.ndarray) -> np.ndarray:
+        """Project the estimates onto the parameter bounds."""
+        if self._bounds is not None:
+            n_p = self._p0.size
+            np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
+        return x
+
+    def _motion(self, state, ref, p_hat, e_f, e_f_dot):
+        theta, theta_dot = state.theta, state.theta_dot
+        e_m = theta - ref.position
+        e_m_dot = theta_dot - ref.velocity
+        v_r = ref.velocity - self.Lambda1 @ e_m + self.Lambda2 @ e_f
+        a_r = ref.acceleration - self.Lambda1 @ e_m_dot + self.Lambda2 @ e_f_dot
+        r = theta_dot - v_r
+        Y = state._regressor(v_r, a_r)
+        u = Y @ p_hat - self.K_d @ r
+        if not self.adapting:
+            p_dot = np.zeros_like(p_hat)
+        elif self._gamma_inv.ndim == 1:
+            p_dot = -self._gamma_inv * (Y.T @ r)
+        else:
+            p_dot = -self._gamma_inv @ (Y.T @ r)
+        return u, a_r, p_dot, e_m, r
+
+    def lyapunov(self, output: ControlOutput, M_bar: np.ndarray, p_true: np.ndarray) -> Lyapunov:
+        """The paper's V (29) for a step's output, with the TRUE M_bar and parameters.
+
+        Args:
+            output: A step's output (gives r, e_m, e_f, p_hat).
+            M_bar: The true reduced inertia at that state (m, m).
+            p_true: The true parameters (n_p,).
+        """
+        r, e_m, e_f = output.r, output.e_m, output.e_f
+        kinetic = 0.5 * float(r @ M_bar @ r)
+        if self.adapting:
+            p_err = output.p_hat - p_true
+            if self._gamma_inv.ndim == 1:
+                active = self._gamma_inv > 0
+                if not np.all(active):  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
+                    parameter = 0.5 * float(
+                        p_err[active] @ (p_err[active] / self._gamma_inv[active])
+                    )
+                else:
+                    parameter = 0.5 * float(p_err @ (p_err / self._gamma_inv))
+            else:
+                parameter = 0.5 * float(
+                    p_err @ np.linalg.lstsq(self._gamma_inv, p_err, rcond=None)[0]
+                )
+        else:
+            parameter = float("nan")
+        position = 0.5 * float(e_m @ self.P1 @ e_m)
+        force = 0.5 * float(e_f @ self.P2 @ e_f)
+        motion = kinetic + (0.0 if np.isnan(parameter) else parameter)
+        total = motion + position + force
+        return Lyapunov(kinetic, parameter, position, force, total, motion)

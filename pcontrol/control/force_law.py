@@ -1,0 +1,53 @@
+r"""The force part of the hybrid law: the paper's (23), realised through gamma.
+
+Imports: numpy, :mod:`pcontrol.validation`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..validation import as_vector
+
+__all__ = ["ForceLaw"]
+
+
+@dataclass(frozen=True)
+class ForceLaw:
+    r"""The force part of the hybrid law (the paper's (23), realised through gamma).
+
+    The commandable part of the closure-force error is filtered as in (21):
+    :math:`\dot e_f = A_f e_f + P_c(\lambda - \lambda_d)`, :math:`A_f` Hurwitz, where
+    :math:`P_c` projects on the closure forces the actuators can change
+    (:attr:`pcontrol.State.commandable_forces`): the rest of lambda is the loops' reaction
+    to the motion, which no torque can change, and would only wind the filter up. The
+    command
+    :math:`\lambda_c = \lambda_d - K_f e_f` enters the redistribution objective as
+    :math:`\tfrac{\rho}{2}|\hat\lambda(\tau_a) - \lambda_c|^2`, where
+    :math:`\hat\lambda(\tau_a) = (AA^T)^{-1}A(\hat h - S\tau_a)` is the model's prediction
+    of the multipliers for the reference motion (:math:`\hat h` = inverse dynamics of the
+    open tree with the estimates). Only its component along the actuators' null space
+    changes with tau_a, so the motion is untouched. ``weight = 0`` (the default) gives the
+    paper's section 4: minimum-norm torques, the force error only logged.
+
+    Attributes:
+        desired: lambda_d [N]: None (zero), a (k,) array, or a function of time [s].
+        A_f: Filter matrix (k, k) or scalar [1/s], Hurwitz; default -5.
+        gain: K_f (k, k) or scalar [1/s]; default 0 (feed-forward only).
+        weight: rho >= 0 [m^2]: weight of the force error against the torque norm.
+    """
+
+    desired: Any = None
+    A_f: Any = -5.0
+    gain: Any = 0.0
+    weight: float = 0.0
+
+    def desired_at(self, t: float, k: int) -> np.ndarray:
+        """lambda_d(t) (k,) [N]."""
+        if self.desired is None:
+            return np.zeros(k)
+        value = self.desired(t) if callable(self.desired) else self.desired
+        return as_vector(value, k, "desired constraint force")

@@ -1,0 +1,71 @@
+r"""Closed-form minimum-norm redistribution (the paper's (37)-(38), any r).
+
+Imports: numpy, :mod:`pcontrol.validation`, :mod:`pcontrol.errors`,
+:mod:`pcontrol.distribution.problem`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..validation import as_vector
+from .problem import ROUNDING, Distribution, DistributionProblem, DistributionStatus
+
+__all__ = ["MinimumNorm", "paper_gamma"]
+
+
+class MinimumNorm:
+    r"""Closed-form minimum-(weighted-)norm redistribution, any r; ignores the limits.
+
+    :math:`\tau = \tau_p + N_a\gamma^*`,
+    :math:`\gamma^* = -(N_a^THN_a)^{-1}N_a^T(H\tau_p + c)` (:attr:`DistributionProblem.
+    optimal_gamma`): the paper's (37)-(38) generalised to any r, a weight W and the G
+    term; r = 0 gives the unique solution. A result outside the limits is clipped into
+    them and reported ``SATURATED`` (never a silent violation).
+    """
+
+    name = "min_norm"
+
+    def __call__(self, problem: DistributionProblem) -> Distribution:
+        """Distribute u (see the class)."""
+        tau = problem.particular.copy()
+        if problem.r and not problem._plain:
+            tau += problem.null_space @ problem.optimal_gamma
+        violation = problem._clip(tau)
+        status = DistributionStatus.OK
+        if violation and violation > ROUNDING * problem.scale:
+            status = DistributionStatus.SATURATED
+        return problem._result(tau, status, self.name)
+
+    def __repr__(self) -> str:
+        return "MinimumNorm()"
+
+
+def paper_gamma(tau_1: Any, tau_0: Any) -> float:
+    r"""The paper's (38): the gamma minimising :math:`|\tau_1 + \gamma\tau_0|_2` (r = 1).
+
+    :math:`\gamma = -\langle\tau_0, \tau_1\rangle / \langle\tau_0, \tau_0\rangle` for any
+    particular solution :math:`\tau_1` (:math:`J_a^T\tau_1 = u`) and any nonzero null
+    vector :math:`\tau_0` (:math:`J_a^T\tau_0 = 0`).
+
+    Args:
+        tau_1: A particular solution (n_a,).
+        tau_0: A null vector (n_a,), nonzero.
+
+    Raises:
+        InvalidInputError: Shapes differ, non-finite entries, or tau_0 = 0.
+    """
+    t1 = as_vector(tau_1, np.size(tau_1), "tau_1")
+    t0 = as_vector(tau_0, t1.size, "tau_0")
+    norm2 = float(t0 @ t0)
+    if norm2 == 0.0:
+        raise InvalidInputError(
+            "paper_gamma: the null vector tau_0 is zero",
+            name="tau_0",
+            expected="a nonzero null vector",
+            received=t0,
+        )
+    return -float(t0 @ t1) / norm2

@@ -1,0 +1,56 @@
+"""The model layer: what a closed-chain robot is, and its kinematics and dynamics.
+
+It holds the robot description (:class:`Robot`: the Pinocchio open tree, its loop
+closures, actuation, limits, independent coordinates; immutable), the closure kinematics
+(:mod:`~pcontrol.model.closures`: residual, Jacobian, its time variation, row selection),
+assembly (:mod:`~pcontrol.model.assembly`), the working state at one (q, v)
+(:class:`State`: J, Jdot, M, C, N, the projector, the reduced dynamics, the regressor),
+forward dynamics (:mod:`~pcontrol.model.dynamics`), the dynamic parameters
+(:mod:`~pcontrol.model.parameters`) and the readers of robot description files (URDF with
+pcontrol's loop specification, MJCF: :mod:`~pcontrol.model.loading`). It may import
+pinocchio, numpy, scipy, lxml and pcontrol's foundation modules (:mod:`pcontrol.errors`,
+:mod:`pcontrol.validation`, :mod:`pcontrol.trajectory`), nothing above them.
+"""
+
+from .assembly import AssemblyResult, CompatibilityResult
+from .closures import ClosureKinematics, LoopClosure
+from .dynamics import (
+    ForwardDynamics,
+    PinocchioConstraintSolver,
+    PinocchioDynamics,
+    constraint_dynamics,
+    forward_dynamics,
+)
+from .loading import read_robot
+from .parameters import (
+    LinkParameters,
+    link_parameters,
+    parameter_scales,
+    parameters_from_links,
+    perturb_parameters,
+)
+from .robot import Robot
+from .singularity import Conditioning, SingularityThresholds
+from .state import State
+
+__all__ = [
+    "AssemblyResult",
+    "ClosureKinematics",
+    "CompatibilityResult",
+    "Conditioning",
+    "ForwardDynamics",
+    "LinkParameters",
+    "LoopClosure",
+    "PinocchioConstraintSolver",
+    "PinocchioDynamics",
+    "Robot",
+    "SingularityThresholds",
+    "State",
+    "constraint_dynamics",
+    "forward_dynamics",
+    "link_parameters",
+    "parameter_scales",
+    "parameters_from_links",
+    "perturb_parameters",
+    "read_robot",
+]

@@ -1,0 +1,124 @@
+"""Coordinates of a closed chain: joint indices and the choice of independent coordinates.
+
+The independent coordinates theta~ (m of them) parametrise the closed chain; the k others
+are dependent, found by assembly. A good choice keeps A_d, the closure Jacobian's columns
+of the dependent coordinates, well conditioned over the workspace
+(``docs/formulation.md``, "Closure kinematics").
+
+Imports: pinocchio, numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from math import comb
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import RobotDescriptionError, UnknownNameError
+from ..validation import as_vector
+
+__all__ = ["choose_independent", "one_dof_indices", "resolve_configuration"]
+
+_MAX_COMBINATIONS = 5000
+
+
+def one_dof_indices(model: pin.Model, joint: str, where: str) -> tuple[int, int]:
+    """(velocity index, position index) of a one-DoF joint.
+
+    Raises:
+        UnknownNameError: No such joint (lists the valid ones).
+        RobotDescriptionError: The joint is not one-DoF (e.g. a URDF ``continuous`` joint).
+    """
+    if not model.existJointName(joint):
+        raise UnknownNameError("joint", joint, list(model.names)[1:], where=where)
+    jid = model.getJointId(joint)
+    if model.nvs[jid] != 1 or model.nqs[jid] != 1:
+        raise RobotDescriptionError(
+            f"{where}: joint {joint!r} has nq={model.nqs[jid]}, nv={model.nvs[jid]}; "
+            "actuated and independent joints must be one-DoF revolute or prismatic joints "
+            "(URDF 'continuous' joints have nq=2: use 'revolute' with wide limits)",
+            joint=joint,
+        )
+    return int(model.idx_vs[jid]), int(model.idx_qs[jid])
+
+
+def choose_independent(
+    model: pin.Model,
+    a_home: np.ndarray,
+    idx_a: np.ndarray,
+    actuated: Sequence[str],
+    m: int,
+    warn: float,
+) -> tuple[str, ...]:
+    """The independent coordinates with the best-conditioned A_d at the home pose.
+
+    Among the actuated joints: every combination of m of them when there are at most
+    5000, the one with the smallest cond(A_d) if it is below ``warn``. Otherwise the k
+    best-conditioned columns of A (column-pivoted QR) become the dependent coordinates and
+    the others, actuated or not, the independent ones.
+
+    Args:
+        model: The open tree's model.
+        a_home: Closure Jacobian at the home pose (k, n).
+        idx_a: Velocity indices of the actuated joints (n_a,).
+        actuated: Their names.
+        m: Degrees of freedom.
+        warn: Condition number above which a choice among the actuated joints is refused.
+    """
+    n_a = len(actuated)
+    k, n = a_home.shape
+    best, best_cond = None, np.inf
+    if comb(n_a, m) <= _MAX_COMBINATIONS:
+        for combo in itertools.combinations(range(n_a), m):
+            idx_i = set(idx_a[list(combo)].tolist())
+            idx_d = [i for i in range(n) if i not in idx_i]
+            cond = np.linalg.cond(a_home[:, idx_d])
+            if cond < best_cond:
+                best, best_cond = combo, cond
+    if best is not None and best_cond < warn:
+        return tuple(actuated[i] for i in best)
+    # fall back: the k best-conditioned columns of A (pivoted QR) are dependent
+    import scipy.linalg
+
+    _, _, piv = scipy.linalg.qr(a_home, pivoting=True, mode="economic")
+    dependent = set(piv[:k].tolist())
+    names = []
+    for i in range(n):
+        if i not in dependent:
+            jid = int(np.flatnonzero(np.asarray(model.idx_vs) == i)[-1])
+            names.append(model.names[jid])
+    return tuple(names)
+
+
+def resolve_configuration(model: pin.Model, value: Any, name: str, where: str) -> np.ndarray:
+    """A configuration (nq,) from an array or a mapping of one-DoF joint names to positions.
+
+    Joints not named in a mapping are at their neutral position; ``None`` is the neutral
+    configuration.
+
+    Raises:
+        UnknownNameError: A joint name that does not exist.
+        RobotDescriptionError: A position for a multi-DoF joint in a mapping.
+        InvalidInputError: An array of the wrong shape or with non-finite values.
+    """
+    if value is None:
+        return pin.neutral(model)
+    if isinstance(value, Mapping):
+        q = pin.neutral(model)
+        for jname, position in value.items():
+            if not model.existJointName(jname):
+                raise UnknownNameError("joint", jname, list(model.names)[1:], where=where)
+            jid = model.getJointId(jname)
+            if model.nqs[jid] != 1:
+                raise RobotDescriptionError(
+                    f"{where}: {name} position given for multi-DoF joint {jname!r}; give the "
+                    "full (nq,) configuration instead",
+                    joint=jname,
+                )
+            q[model.idx_qs[jid]] = float(position)
+        return q
+    return as_vector(value, model.nq, name)

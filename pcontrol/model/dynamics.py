@@ -1,0 +1,176 @@
+r"""Forward dynamics of the closed chain: reduced coordinates, and Pinocchio's as an oracle.
+
+:func:`forward_dynamics` integrates nothing; it solves the paper's (10) with the loops
+rigid, in reduced coordinates (Lemma 2):
+
+.. math::
+
+    \bar M\ddot{\tilde\theta} = J^T\tau - J^T(C\dot\theta + N + M\dot J\dot{\tilde\theta}),
+    \qquad \ddot\theta = J\ddot{\tilde\theta} + \dot J\dot{\tilde\theta},
+
+then recovers the multipliers from :math:`A^T\lambda = M\ddot\theta + C\dot\theta + N - \tau`.
+
+:func:`constraint_dynamics` calls ``pin.constraintDynamics`` on the robot's Pinocchio
+constraint models: an independent path used by the tests and by the simulator's
+Baumgarte-stabilised plant.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from ..validation import as_vector
+
+if TYPE_CHECKING:
+    from .robot import Robot
+    from .state import State
+
+__all__ = ["ForwardDynamics", "constraint_dynamics", "forward_dynamics"]
+
+
+class ForwardDynamics(NamedTuple):
+    """Accelerations and constraint forces of the closed chain.
+
+    Attributes:
+        theta_ddot: Independent accelerations theta~ddot (m,).
+        q_ddot: Joint accelerations (n,).
+        multipliers: lambda (k,) on the selected closure rows, world axes, acting on body 2
+            of each closure [N] (point rows) or [N m] (rotation rows).
+        constraint_force: f = A^T lambda (n,), the generalised force of the loops.
+    """
+
+    theta_ddot: np.ndarray
+    q_ddot: np.ndarray
+    multipliers: np.ndarray
+    constraint_force: np.ndarray
+
+
+def forward_dynamics(
+    state: State, tau_a: np.ndarray | None = None, *, tau: np.ndarray | None = None
+) -> ForwardDynamics:
+    r"""Closed-chain forward dynamics at a state, for actuator or joint torques.
+
+    Args:
+        state: The state (q, v) (v tangent to the manifold).
+        tau_a: Actuator torques (n_a,) [N m or N]; ``tau = S tau_a``.
+        tau: Alternatively, torques on every joint (n,) (e.g. passive friction).
+
+    Returns:
+        Accelerations and the constraint force.
+    """
+    robot = state.robot
+    if (tau_a is None) == (tau is None):
+        from ..errors import InvalidInputError
+
+        raise InvalidInputError(
+            "give exactly one of tau_a (actuators) or tau (all joints)",
+            name="tau",
+            expected="tau_a or tau",
+            received=(tau_a is not None, tau is not None),
+        )
+    tau = state.generalized_torque(tau_a) if tau is None else as_vector(tau, robot.n, "tau")
+    J, J_dot_qd = state.J, state.J_dot @ state.theta_dot
+    bias = state.nonlinear_effects + state.M @ J_dot_qd
+    theta_ddot = np.linalg.solve(state.M_bar, J.T @ (tau - bias))
+    q_ddot = J @ theta_ddot + J_dot_qd
+    residual = state.M @ q_ddot + state.nonlinear_effects - tau  # = A^T lambda
+    lam = state.force_map @ residual
+    return ForwardDynamics(theta_ddot, q_ddot, lam, state.A.T @ lam)
+
+
+class PinocchioDynamics(NamedTuple):
+    """Result of ``pin.constraintDynamics`` mapped to pcontrol's conventions.
+
+    Attributes:
+        q_ddot: Joint accelerations (n,).
+        multipliers: lambda (k,) on pcontrol's selected rows and sign (body 2, world axes).
+        constraint_force: Generalised constraint force (n,): M a + C v + N - tau.
+        raw_multipliers: Pinocchio's ``data.lambda_c`` (all rows, its own sign).
+    """
+
+    q_ddot: np.ndarray
+    multipliers: np.ndarray
+    constraint_force: np.ndarray
+    raw_multipliers: np.ndarray
+
+
+class PinocchioConstraintSolver:
+    """``pin.constraintDynamics`` on a robot's closures, with its data allocated once.
+
+    The closures are the robot's Pinocchio constraint models
+    (:attr:`~pcontrol.model.closures.ClosureKinematics.pinocchio_constraints`):
+    ``CONTACT_3D`` (point) and ``CONTACT_6D`` (weld), both in LOCAL_WORLD_ALIGNED, so that
+    on the closure manifold Pinocchio's constraint Jacobian is -A and its multipliers
+    ``data.lambda_c`` are minus pcontrol's, in world axes, for both kinds (measured with
+    Pinocchio 4.1, ``tests/robots/test_stewart.py``: a weld's six values are the force and the
+    moment about frame 2's origin that the closure applies to body 2). pcontrol's
+    multipliers are therefore ``-lambda_c`` at the selected rows. (A ``CONTACT_6D`` in
+    LOCAL would give them in frame 1's axes: ``lambda = -blockdiag(R1, R1) lambda_c``.)
+
+    Args:
+        robot: The robot.
+        mu: Proximal regularisation (> 0: the planar closures' zero rows make the
+            unregularised problem singular; 1e-9 matches an exact solve to ~1e-13).
+        accuracy: Proximal accuracy.
+        max_iterations: Proximal iterations.
+        baumgarte: ``(Kp, Kd)`` Baumgarte gains [1/s^2, 1/s] on the closure position and
+            velocity errors, for simulation without projection; default none.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        mu: float = 1e-9,
+        accuracy: float = 1e-13,
+        max_iterations: int = 20,
+        baumgarte: tuple[float, float] | None = None,
+    ) -> None:
+        self.robot = robot
+        self.data = robot.model.createData()
+        self.models = pin.StdVec_RigidConstraintModel()
+        for c in robot.kinematics.pinocchio_constraints:
+            self.models.append(pin.RigidConstraintModel(c))
+        if baumgarte is not None:
+            for c in self.models:
+                gains = c.m_baumgarte_parameters
+                gains.Kp, gains.Kd = float(baumgarte[0]), float(baumgarte[1])
+                c.setBaumgarteCorrectorParameters(gains)
+        self.datas = pin.StdVec_RigidConstraintData()
+        for c in self.models:
+            self.datas.append(c.createData())
+        pin.initConstraintDynamics(robot.model, self.data, self.models, self.datas)
+        self.settings = pin.ProximalSettings(accuracy, mu, max_iterations)
+        # rows of pcontrol's selection inside Pinocchio's stacked multipliers
+        rows, offset = [], 0
+        for c, selected in zip(
+            robot.kinematics.pinocchio_constraints, robot.closure_row_indices, strict=True
+        ):
+            rows += (offset + selected).tolist()
+            offset += c.residualSize()
+        self._rows = np.array(rows)
+
+    def __call__(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> PinocchioDynamics:
+        """Constrained forward dynamics at (q, v) for joint torques tau (n,)."""
+        robot = self.robot
+        q = as_vector(q, robot.nq, "q")
+        v = as_vector(v, robot.n, "v")
+        tau = as_vector(tau, robot.n, "tau")
+        a = np.array(
+            pin.constraintDynamics(
+                robot.model, self.data, q, v, tau, self.models, self.datas, self.settings
+            )
+        )
+        raw = np.array(self.data.lambda_c)
+        f = np.array(pin.rnea(robot.model, self.data, q, v, a)) - tau
+        return PinocchioDynamics(a, -raw[self._rows], f, raw)
+
+
+def constraint_dynamics(
+    robot: Robot, q: np.ndarray, v: np.ndarray, tau: np.ndarray, **settings
+) -> PinocchioDynamics:
+    """One call of ``pin.constraintDynamics`` (see :class:`PinocchioConstraintSolver`)."""
+    return PinocchioConstraintSolver(robot, **settings)(q, v, tau)

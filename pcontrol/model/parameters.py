@@ -1,0 +1,298 @@
+r"""Dynamic parameters of the open tree: the vector p that the regressor multiplies.
+
+Layout of ``p`` (n_p = 10 * n_bodies + n):
+
+* for every body of the open tree, in Pinocchio's joint order (body j moves with joint j and
+  includes every link fixed to it), Pinocchio's 10 dynamic parameters
+  :math:`[m, m c_x, m c_y, m c_z, I_{xx}, I_{xy}, I_{yy}, I_{xz}, I_{yz}, I_{zz}]`, with the
+  inertia about the JOINT frame origin, in joint axes
+  (``pin.Inertia.toDynamicParameters``) [kg, kg m, kg m^2];
+* then the armature (rotor inertia reflected to the joint) of every velocity coordinate
+  [kg m^2 or kg], which Pinocchio adds to the diagonal of M but not to its torque regressor.
+
+The dynamics are linear in p: M(q) a + C(q, v) w + N(q) = Y(q, v, w, a) p. Physical
+per-link values (mass, centre of mass, inertia about it) convert to and from p with
+:func:`link_parameters` and :func:`parameters_from_links`; :func:`perturb_parameters`
+makes the wrong models used to test adaptation (the paper's section 5: "10 % error in the
+inertia matrix and mass of each link").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import InvalidInputError
+
+__all__ = [
+    "LinkParameters",
+    "link_parameters",
+    "model_parameters",
+    "parameter_names",
+    "parameter_scales",
+    "parameters_from_links",
+    "perturb_parameters",
+    "physical_consistency",
+    "set_model_parameters",
+]
+
+_NAMES_10 = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+
+
+@dataclass(frozen=True)
+class LinkParameters:
+    """Physical inertial parameters of one body of the open tree.
+
+    Attributes:
+        name: Body name (the first link moving with the joint).
+        mass: Mass [kg].
+        com: Centre of mass in the joint frame (3,) [m].
+        inertia: Rotational inertia about the centre of mass, joint axes (3, 3) [kg m^2].
+    """
+
+    name: str
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+def _body_names(model: pin.Model) -> list[str]:
+    names = []
+    for j in range(1, model.njoints):
+        body = next(
+            (f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == j),
+            model.names[j],
+        )
+        names.append(body)
+    return names
+
+
+def n_parameters(model: pin.Model) -> int:
+    """Length of p for a model: 10 per body plus one armature per velocity coordinate."""
+    return 10 * (model.njoints - 1) + model.nv
+
+
+def model_parameters(model: pin.Model) -> np.ndarray:
+    """The dynamic parameter vector p (n_p,) of a model (layout in the module docstring)."""
+    body = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
+    return np.concatenate([*body, np.asarray(model.armature, dtype=float)])
+
+
+def parameter_names(model: pin.Model) -> tuple[str, ...]:
+    """Names of the entries of p, e.g. ``"distal1.m"`` or ``"theta1.armature"``."""
+    names = [f"{b}.{p}" for b in _body_names(model) for p in _NAMES_10]
+    for j in range(1, model.njoints):
+        suffix = [""] if model.nvs[j] == 1 else [f"[{i}]" for i in range(model.nvs[j])]
+        names += [f"{model.names[j]}{s}.armature" for s in suffix]
+    return tuple(names)
+
+
+def _check_length(model: pin.Model, p: np.ndarray | Sequence[float]) -> np.ndarray:
+    p = np.asarray(p, dtype=float)
+    if p.shape != (n_parameters(model),):
+        raise InvalidInputError(
+            f"parameter vector must have shape ({n_parameters(model)},) (10 per body and one "
+            f"armature per joint velocity), got {p.shape}",
+            name="p",
+            expected=(n_parameters(model),),
+            received=p.shape,
+        )
+    if not np.all(np.isfinite(p)):
+        raise InvalidInputError("parameter vector contains NaN or inf", name="p", received=p)
+    return p
+
+
+def set_model_parameters(model: pin.Model, p: np.ndarray | Sequence[float]) -> None:
+    """Write p into a model's inertias and armature (in place; copy the model first).
+
+    Raises:
+        InvalidInputError: Wrong length, non-finite values, or physically inconsistent
+            bodies (negative mass, inertia not positive semi-definite, triangle inequality).
+    """
+    p = _check_length(model, p)
+    bad = physical_consistency(model, p)
+    if bad:
+        raise InvalidInputError(
+            "physically inconsistent parameters: " + "; ".join(bad),
+            name="p",
+            expected="positive masses, PSD inertias satisfying the triangle inequality",
+            received=bad,
+        )
+    nb = model.njoints - 1
+    for j in range(1, model.njoints):
+        model.inertias[j] = _inertia(p[10 * (j - 1) : 10 * j])
+    model.armature = p[10 * nb :].copy()
+
+
+def _inertia(seg: np.ndarray) -> pin.Inertia:
+    """A body inertia from its 10 dynamic parameters, massless bodies included.
+
+    ``pin.Inertia.FromDynamicParameters`` divides the first moment by the mass (NaN for a
+    massless body); a massless body has no first moment and the same rotational inertia
+    about every point.
+    """
+    if seg[0] > 0.0:
+        return pin.Inertia.FromDynamicParameters(seg)
+    i_o = np.array([[seg[4], seg[5], seg[7]], [seg[5], seg[6], seg[8]], [seg[7], seg[8], seg[9]]])
+    return pin.Inertia(0.0, np.zeros(3), i_o)
+
+
+def link_parameters(
+    model: pin.Model, p: np.ndarray | Sequence[float] | None = None
+) -> list[LinkParameters]:
+    """Per-body physical parameters from p (default: the model's own)."""
+    p = model_parameters(model) if p is None else _check_length(model, p)
+    out = []
+    for j, name in enumerate(_body_names(model), start=1):
+        inertia = _inertia(p[10 * (j - 1) : 10 * j])
+        out.append(
+            LinkParameters(
+                name, float(inertia.mass), np.array(inertia.lever), np.array(inertia.inertia)
+            )
+        )
+    return out
+
+
+def parameters_from_links(
+    model: pin.Model, links: Sequence[LinkParameters], armature: np.ndarray | None = None
+) -> np.ndarray:
+    """The vector p from per-body physical parameters (and armature, default the model's)."""
+    if len(links) != model.njoints - 1:
+        raise InvalidInputError(
+            f"need {model.njoints - 1} link parameter sets, got {len(links)}",
+            name="links",
+            expected=model.njoints - 1,
+            received=len(links),
+        )
+    body = [
+        pin.Inertia(
+            float(lp.mass), np.asarray(lp.com, float), np.asarray(lp.inertia, float)
+        ).toDynamicParameters()
+        for lp in links
+    ]
+    arm = np.asarray(model.armature, float) if armature is None else np.asarray(armature, float)
+    return np.concatenate([*body, arm])
+
+
+def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-12) -> list[str]:
+    """Problems that make p non-physical (empty when every body is consistent).
+
+    Checks each body's mass >= 0, rotational inertia about the centre of mass symmetric
+    positive semi-definite with principal moments satisfying the triangle inequality, and
+    armatures >= 0.
+    """
+    p = _check_length(model, p)
+    problems = []
+    names = _body_names(model)
+    for j, name in enumerate(names):
+        seg = p[10 * j : 10 * j + 10]
+        mass = seg[0]
+        if mass < -tolerance:
+            problems.append(f"{name}: mass {mass:.3g} < 0")
+            continue
+        if mass <= tolerance:
+            if np.abs(seg[1:]).max() > tolerance:
+                problems.append(f"{name}: zero mass with nonzero first moment or inertia")
+            continue
+        c = seg[1:4] / mass
+        i_o = np.array(
+            [[seg[4], seg[5], seg[7]], [seg[5], seg[6], seg[8]], [seg[7], seg[8], seg[9]]]
+        )
+        skew = pin.skew(c)
+        i_c = i_o + mass * skew @ skew
+        eig = np.linalg.eigvalsh(i_c)
+        scale = max(1.0, float(np.abs(eig).max()))
+        if eig[0] < -tolerance * scale:
+            problems.append(f"{name}: inertia about the centre of mass not PSD (eigenvalues {eig})")
+        elif eig[0] + eig[1] < eig[2] - 1e-9 * scale:
+            problems.append(f"{name}: principal moments {eig} violate the triangle inequality")
+    arm = p[10 * len(names) :]
+    if np.any(arm < -tolerance):
+        problems.append(f"negative armature at velocity indices {np.flatnonzero(arm < 0).tolist()}")
+    return problems
+
+
+def perturb_parameters(
+    model: pin.Model,
+    p: np.ndarray | Sequence[float] | None = None,
+    relative_error: float = 0.1,
+    *,
+    seed: int | None = None,
+    armature: bool = True,
+) -> np.ndarray:
+    r"""A physically consistent wrong model: every body's mass and inertia scaled.
+
+    With ``seed=None`` every body (and armature) is scaled by ``1 + relative_error`` (the
+    paper's "10 % error in the inertia matrix and mass of each link"). With a seed, each
+    body's factor is ``1 + relative_error * u``, ``u`` uniform in [-1, 1], independently.
+    Scaling all 10 parameters of a body by one factor keeps its centre of mass and keeps it
+    physical.
+
+    Args:
+        model: The model that gives the layout of p.
+        p: Parameters to perturb (default: the model's own).
+        relative_error: Size of the error (0.1 for 10 %); must be in [0, 1).
+        seed: Seed of the random factors; ``None`` for the deterministic +relative_error.
+        armature: Whether the armatures are perturbed too.
+
+    Returns:
+        The perturbed vector (n_p,).
+    """
+    p = model_parameters(model) if p is None else _check_length(model, p)
+    if not 0.0 <= relative_error < 1.0:
+        raise InvalidInputError(
+            f"relative_error must be in [0, 1), got {relative_error}",
+            name="relative_error",
+            expected="[0, 1)",
+            received=relative_error,
+        )
+    nb = model.njoints - 1
+    if seed is None:
+        factors = np.full(nb + model.nv, 1.0 + relative_error)
+    else:
+        rng = np.random.default_rng(seed)
+        factors = 1.0 + relative_error * rng.uniform(-1.0, 1.0, nb + model.nv)
+    if not armature:
+        factors[nb:] = 1.0
+    out = p.copy()
+    out[: 10 * nb] *= np.repeat(factors[:nb], 10)
+    out[10 * nb :] *= factors[nb:]
+    return out
+
+
+def parameter_scales(
+    model: pin.Model, p: np.ndarray | Sequence[float] | None = None, floor: float = 0.1
+) -> np.ndarray:
+    """A characteristic magnitude of every parameter, to scale adaptation gains.
+
+    Each entry of p belongs to a group (masses, first moments, inertias, armatures); its
+    scale is its own magnitude, but at least ``floor`` times the root mean square of its
+    group (so that parameters whose nominal value is 0 can still move). An adaptation gain
+    ``Gamma^-1 = gamma * diag(scales**2)`` adapts every parameter at the same relative rate.
+
+    Args:
+        model: The model giving the layout.
+        p: Nominal parameters (default the model's).
+        floor: Relative floor within each group.
+
+    Returns:
+        Scales (n_p,), all > 0 for a model with at least one nonzero parameter per group.
+    """
+    p = model_parameters(model) if p is None else _check_length(model, p)
+    nb = model.njoints - 1
+    groups = [
+        np.array([10 * b for b in range(nb)], dtype=int),
+        np.array([10 * b + i for b in range(nb) for i in (1, 2, 3)], dtype=int),
+        np.array([10 * b + i for b in range(nb) for i in range(4, 10)], dtype=int),
+        np.arange(10 * nb, p.size),
+    ]
+    scales = np.zeros(p.size)
+    for idx in groups:
+        if idx.size == 0:
+            continue
+        rms = float(np.sqrt(np.mean(p[idx] ** 2)))
+        scales[idx] = np.maximum(np.abs(p[idx]), floor * rms)
+    return scales

@@ -1,0 +1,82 @@
+"""Dynamic parameters: layout, physical round trip, perturbation, consistency checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pcontrol import InvalidInputError, link_parameters, parameters_from_links, perturb_parameters
+from pcontrol.model.parameters import parameter_names, physical_consistency
+
+
+def test_layout_and_names(seed_robot):
+    p = seed_robot.parameters
+    assert p.shape == (6 * 10 + 6,)
+    names = parameter_names(seed_robot.model)
+    assert names[:3] == ("proximal1.m", "proximal1.mcx", "proximal1.mcy")
+    assert names[10] == "distal1.m"
+    assert names[-6] == "theta1.armature"
+    # distal1 carries the 0.2 kg rod and the 0.3 kg end-effector point mass at 0.25 m
+    assert p[10] == pytest.approx(0.5, abs=1e-15)
+    assert p[11] == pytest.approx(0.2 * 0.125 + 0.3 * 0.25, abs=1e-15)
+    assert p[60:].tolist() == [0.002, 0, 0.002, 0, 0.002, 0]
+
+
+def test_physical_round_trip(seed_robot):
+    links = link_parameters(seed_robot.model)
+    assert links[0].name == "proximal1"
+    assert links[0].mass == pytest.approx(0.3)
+    assert np.allclose(links[0].com, [0.125, 0, 0], atol=1e-16)
+    assert links[0].inertia[2, 2] == pytest.approx(0.3 * 0.25**2 / 12, rel=1e-14)
+    p = parameters_from_links(seed_robot.model, links)
+    assert np.abs(p - seed_robot.parameters).max() < 1e-16
+
+
+def test_perturbation(seed_robot):
+    p = seed_robot.parameters
+    wrong = perturb_parameters(seed_robot.model, relative_error=0.1)
+    assert np.allclose(wrong, 1.1 * p, rtol=1e-15, atol=0)
+    a = perturb_parameters(seed_robot.model, relative_error=0.3, seed=7)
+    b = perturb_parameters(seed_robot.model, relative_error=0.3, seed=7)
+    c = perturb_parameters(seed_robot.model, relative_error=0.3, seed=8)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+    ratio = a[p != 0] / p[p != 0]
+    assert ratio.min() >= 0.7 - 1e-12
+    assert ratio.max() <= 1.3 + 1e-12
+    # every body keeps its centre of mass
+    for lp0, lp1 in zip(
+        link_parameters(seed_robot.model), link_parameters(seed_robot.model, a), strict=True
+    ):
+        assert np.allclose(lp0.com, lp1.com, atol=1e-15)
+    assert physical_consistency(seed_robot.model, a) == []
+    with pytest.raises(InvalidInputError):
+        perturb_parameters(seed_robot.model, relative_error=1.5)
+
+
+def test_consistency_checks(seed_robot):
+    p = seed_robot.parameters.copy()
+    p[0] = -0.3
+    assert any("mass" in msg for msg in physical_consistency(seed_robot.model, p))
+    with pytest.raises(InvalidInputError, match="physically inconsistent"):
+        seed_robot.with_parameters(p)
+    p = seed_robot.parameters.copy()
+    p[9] = -1.0  # Izz of proximal1 about its joint: negative
+    assert any(
+        "PSD" in msg or "triangle" in msg for msg in physical_consistency(seed_robot.model, p)
+    )
+    with pytest.raises(InvalidInputError, match="shape"):
+        seed_robot.with_parameters(p[:-1])
+
+
+def test_massless_bodies_round_trip(seed_robot):
+    """A massless body (e.g. inside a universal joint) survives p -> model -> p."""
+    p = seed_robot.parameters.copy()
+    p[50:60] = 0.0  # distal3 (joint phi3) massless and inertia-free
+    robot = seed_robot.with_parameters(p)
+    assert np.all(np.isfinite(robot.parameters))
+    assert np.abs(robot.parameters - p).max() < 1e-15
+    links = link_parameters(robot.model)
+    assert links[5].name == "distal3"
+    assert links[5].mass == 0.0
+    assert np.all(np.isfinite(links[5].com))
