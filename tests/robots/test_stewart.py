@@ -473,3 +473,22 @@ def test_a_planar_weld_keeps_three_rows(seed_robot, rng):
         pd = solver(s.q, s.v, tau)
         assert np.abs(pd.q_ddot - fd.q_ddot).max() < 1e-8
         assert np.abs(pd.multipliers - fd.multipliers).max() < 1e-8
+
+
+def test_python_m_pcontrol_robots_regenerates_the_committed_files(tmp_path):
+    """``python -m pcontrol.robots DIR`` writes every generated file, equal to the committed."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "pcontrol.robots", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert len(written) == 8
+    assert proc.stdout.count("\n") == 8
+    for name in written:
+        assert (tmp_path / name).read_text() == (robot_directory() / name).read_text(), name
