@@ -1,9 +1,18 @@
-"""Coordinates of a closed chain: joint indices and the choice of independent coordinates.
+"""Coordinates of a closed chain: names to indices, and the choice of independent coordinates.
 
 The independent coordinates theta~ (m of them) parametrise the closed chain; the k others
 are dependent, found by assembly. A good choice keeps A_d, the closure Jacobian's columns
 of the dependent coordinates, well conditioned over the workspace
 (``docs/formulation.md``, "Closure kinematics").
+
+Names to indices (what :meth:`pcontrol.Robot.q_index`, :meth:`~pcontrol.Robot.v_index` and
+:meth:`~pcontrol.Robot.frame_id` return): :func:`q_index` and :func:`v_index` give a
+joint's entries of q (nq,) and v (n,), an ``int`` for a joint with one coordinate
+(revolute, prismatic) and a ``slice`` for a joint with several (a URDF ``continuous``
+joint has nq = 2, cos and sin, and nv = 1; a spherical joint nq = 4, nv = 3), so that
+``q[robot.q_index(name)]`` is always that joint's part of q; :func:`frame_id` gives a
+Pinocchio frame id. Each raises :class:`~pcontrol.errors.UnknownNameError` with the valid
+names.
 
 Imports: pinocchio, numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`.
 """
@@ -21,9 +30,63 @@ import pinocchio as pin
 from ..errors import RobotDescriptionError, UnknownNameError
 from ..validation import as_vector
 
-__all__ = ["choose_independent", "one_dof_indices", "resolve_configuration"]
+__all__ = [
+    "choose_independent",
+    "frame_id",
+    "joint_id",
+    "one_dof_indices",
+    "q_index",
+    "resolve_configuration",
+    "v_index",
+]
 
 _MAX_COMBINATIONS = 5000
+
+
+def joint_id(model: pin.Model, joint: str, where: str = "") -> int:
+    """Pinocchio id of a joint of the open tree (1 .. njoints - 1; 0 is the universe).
+
+    Raises:
+        UnknownNameError: No such joint (lists the valid ones, the universe excluded).
+    """
+    if joint == "universe" or not model.existJointName(joint):
+        raise UnknownNameError("joint", joint, list(model.names)[1:], where=where)
+    return int(model.getJointId(joint))
+
+
+def _entries(start: int, size: int) -> int | slice:
+    return start if size == 1 else slice(start, start + size)
+
+
+def q_index(model: pin.Model, joint: str, where: str = "") -> int | slice:
+    """A joint's entries of the configuration q (nq,): an int (one coordinate) or a slice.
+
+    Raises:
+        UnknownNameError: No such joint (lists the valid ones).
+    """
+    jid = joint_id(model, joint, where)
+    return _entries(int(model.idx_qs[jid]), int(model.nqs[jid]))
+
+
+def v_index(model: pin.Model, joint: str, where: str = "") -> int | slice:
+    """A joint's entries of the velocity v (n,): an int (one DoF) or a slice.
+
+    Raises:
+        UnknownNameError: No such joint (lists the valid ones).
+    """
+    jid = joint_id(model, joint, where)
+    return _entries(int(model.idx_vs[jid]), int(model.nvs[jid]))
+
+
+def frame_id(model: pin.Model, frame: str, where: str = "") -> int:
+    """Pinocchio id of a frame (a URDF link or joint, an MJCF body or site, ...).
+
+    Raises:
+        UnknownNameError: No such frame (lists the valid ones).
+    """
+    if not model.existFrame(frame):
+        raise UnknownNameError("frame", frame, [f.name for f in model.frames], where=where)
+    return int(model.getFrameId(frame))
 
 
 def one_dof_indices(model: pin.Model, joint: str, where: str) -> tuple[int, int]:
@@ -33,9 +96,7 @@ def one_dof_indices(model: pin.Model, joint: str, where: str) -> tuple[int, int]
         UnknownNameError: No such joint (lists the valid ones).
         RobotDescriptionError: The joint is not one-DoF (e.g. a URDF ``continuous`` joint).
     """
-    if not model.existJointName(joint):
-        raise UnknownNameError("joint", joint, list(model.names)[1:], where=where)
-    jid = model.getJointId(joint)
+    jid = joint_id(model, joint, where)
     if model.nvs[jid] != 1 or model.nqs[jid] != 1:
         raise RobotDescriptionError(
             f"{where}: joint {joint!r} has nq={model.nqs[jid]}, nv={model.nvs[jid]}; "
