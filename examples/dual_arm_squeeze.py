@@ -6,8 +6,9 @@ weld closure). n = 12 joints, k = 6 weld rows, m = 6 DOF (arm 1's joints are the
 independent coordinates), n_a = 12 actuators: r = 6 internal-force directions, every
 component of the wrench the arms exert on the box against each other.
 
-The hybrid law runs twice on the same motion reference (a small motion of arm 1's joints,
-10 % model error, adaptation on):
+The hybrid law runs twice on the same motion reference (the robot's demonstration
+trajectory: the box's pose, 3 cm and 0.1 rad sinusoids about home, through the inverse
+kinematics of the closed chain), with a 10 % model error and adaptation on:
 
 1. without a force command (minimum-norm torques): the closure wrench is whatever the
    minimum-norm redistribution makes it;

@@ -4,9 +4,10 @@
 platform radius 0.3 m, 0.8 m legs, a 5 kg platform, prismatic actuators limited to
 100 N): as a URDF open tree it has 21 joints, and 5 point closures (the spherical joints
 of legs 2..6) make it a 6-DOF closed chain driven by the six leg lengths. The script
-tracks the robot's demonstration trajectory (sinusoids of the leg lengths, 2 cm about
-home) with every mass and inertia 10 % off in the controller's model, and prints the
-tracking error, the leg forces against their limits and the platform's motion.
+tracks the robot's demonstration trajectory (sinusoids of the platform's pose about home,
+2 cm and 0.03 rad, turned into leg lengths by the inverse kinematics) with every mass and
+inertia 10 % off in the controller's model, and prints the tracking error, the leg forces
+against their limits and the platform's motion.
 
     python examples/stewart_control.py [--legs 8]
 """
@@ -52,10 +53,8 @@ def main() -> None:
     last = np.sqrt(np.mean(error[result.t > args.duration - 1.0] ** 2))
     print("tracking error |e| (norm over the six independent leg lengths) [mm], RMS:")
     print(f"  first second {1e3 * first:.4f}, last second {1e3 * last:.4f} (the model adapts)")
-    print(
-        f"  largest {1e3 * error.max():.4f} mm for a {1e3 * trajectory.amplitude.max():.0f} mm "
-        "amplitude"
-    )
+    amplitude = 0.5 * np.ptp(result.theta_des, axis=0).max()  # of the leg lengths
+    print(f"  largest {1e3 * error.max():.4f} mm for a {1e3 * amplitude:.0f} mm amplitude")
     peak = np.asarray(metrics["peak_abs_torque_Nm"])
     print(
         f"leg forces: peak |tau_a| = {np.array2string(peak, precision=1)} N "

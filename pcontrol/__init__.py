@@ -62,9 +62,14 @@ from .model import (
     LinkParameters,
     LoopClosure,
     PinocchioConstraintSolver,
+    PoseSample,
+    PoseTrajectory,
     Robot,
     SingularityThresholds,
     State,
+    TaskSpace,
+    TaskSpaceSample,
+    TaskSpaceTrajectory,
     constraint_dynamics,
     forward_dynamics,
     link_parameters,
@@ -74,7 +79,14 @@ from .model import (
 )
 from .robots import bundled_robots, load_robot
 from .simulation import Faults, SimulationResult, Simulator, check_reference
-from .trajectory import Polynomial, ReferenceSample, SampledTrajectory, Sinusoid, paper_trajectory
+from .trajectory import (
+    Polynomial,
+    ReferenceSample,
+    SampledTrajectory,
+    Sinusoid,
+    Trajectory,
+    paper_trajectory,
+)
 
 __version__ = "0.1.0"
 
@@ -103,6 +115,8 @@ __all__ = [
     "PControlError",
     "PinocchioConstraintSolver",
     "Polynomial",
+    "PoseSample",
+    "PoseTrajectory",
     "QuadraticProgram",
     "ReferenceSample",
     "Robot",
@@ -117,6 +131,10 @@ __all__ = [
     "SolverError",
     "SolverNotInstalledError",
     "State",
+    "TaskSpace",
+    "TaskSpaceSample",
+    "TaskSpaceTrajectory",
+    "Trajectory",
     "UnknownNameError",
     "__version__",
     "bundled_robots",

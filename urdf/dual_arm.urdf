@@ -95,7 +95,9 @@
       <pcontrol:joint name="arm2_wrist_2_joint" position="1.0456"/>
       <pcontrol:joint name="arm2_wrist_3_joint" position="0.0"/>
     </pcontrol:home>
-    <!-- a small motion of arm 1's joints (the box moves by a few cm, arm 2 follows) -->
-    <pcontrol:reference amplitude="0.1 0.1 0.1 0.1 0.1 0.1" frequency="1.0 1.5 2.0 2.5 3.0 3.5"/>
+    <!-- the box's pose: sinusoids about its home pose, 3 cm along the world axes and 0.1 rad
+         of its rotation vector (arm 1's joints then move by up to 0.21 rad, arm 2 follows
+         through the weld) -->
+    <pcontrol:reference frame="object" amplitude="0.03 0.03 0.03 0.1 0.1 0.1" frequency="1.0 1.5 2.0 2.5 3.0 3.5"/>
   </pcontrol:closed_chain>
 </robot>

@@ -613,7 +613,7 @@
       <pcontrol:joint name="leg7_length" position="0.8"/>
       <pcontrol:joint name="leg8_length" position="0.8"/>
     </pcontrol:home>
-    <!-- sinusoids of the independent leg lengths about home [m, rad/s] -->
-    <pcontrol:reference amplitude="0.02 0.02 0.02 0.02 0.02 0.02" frequency="2 2.5 3 3.5 4 4.5"/>
+    <!-- sinusoids of the platform's pose about home: x y z [m], rotation vector [rad]; [rad/s] -->
+    <pcontrol:reference frame="platform_center" amplitude="0.02 0.02 0.02 0.03 0.03 0.03" frequency="2 2.5 3 3.5 4 4.5"/>
   </pcontrol:closed_chain>
 </robot>

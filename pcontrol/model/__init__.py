@@ -5,6 +5,8 @@ closures, actuation, limits, independent coordinates; immutable), the closure ki
 (:mod:`~pcontrol.model.closures`: residual, Jacobian, its time variation, row selection),
 assembly (:mod:`~pcontrol.model.assembly`), the working state at one (q, v)
 (:class:`State`: J, Jdot, M, C, N, the projector, the reduced dynamics, the regressor),
+task-space references (:class:`TaskSpaceTrajectory`: a frame's pose, :class:`PoseTrajectory`,
+through the closed chain's inverse kinematics),
 forward dynamics (:mod:`~pcontrol.model.dynamics`), the dynamic parameters
 (:mod:`~pcontrol.model.parameters`) and the readers of robot description files (URDF with
 pcontrol's loop specification, MJCF: :mod:`~pcontrol.model.loading`). It may import
@@ -29,9 +31,11 @@ from .parameters import (
     parameters_from_links,
     perturb_parameters,
 )
+from .pose_trajectory import PoseSample, PoseTrajectory
 from .robot import Robot
 from .singularity import Conditioning, SingularityThresholds
 from .state import State
+from .task_space import TaskSpace, TaskSpaceSample, TaskSpaceTrajectory
 
 __all__ = [
     "AssemblyResult",
@@ -43,9 +47,14 @@ __all__ = [
     "LoopClosure",
     "PinocchioConstraintSolver",
     "PinocchioDynamics",
+    "PoseSample",
+    "PoseTrajectory",
     "Robot",
     "SingularityThresholds",
     "State",
+    "TaskSpace",
+    "TaskSpaceSample",
+    "TaskSpaceTrajectory",
     "constraint_dynamics",
     "forward_dynamics",
     "link_parameters",

@@ -15,9 +15,12 @@ Conventions (``docs/formulation.md``, "Symbols", and the paper's section 2):
 * indices ``idx_i`` (independent), ``idx_d`` (dependent), ``idx_a`` (actuated) are
   velocity indices; independent and actuated joints are one-DoF joints (``nq = nv = 1``).
 
+Names to indices: :meth:`Robot.q_index`, :meth:`Robot.v_index` and :meth:`Robot.frame_id`
+(logic in :mod:`pcontrol.model.coordinates`).
+
 Imports: pinocchio, numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 :mod:`pcontrol.trajectory` and the modules of :mod:`pcontrol.model` below it (closures,
-coordinates, assembly, singularity, parameters, state).
+coordinates, assembly, singularity, parameters, reference, state).
 """
 
 from __future__ import annotations
@@ -27,21 +30,21 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from ..errors import InvalidInputError, LoopClosureError, RobotDescriptionError, UnknownNameError
+from ..errors import InvalidInputError, LoopClosureError, RobotDescriptionError
 from ..trajectory import Sinusoid
 from ..validation import as_vector
-from . import assembly
+from . import assembly, coordinates
 from .assembly import AssemblyResult, CompatibilityResult
 from .closures import ClosureKinematics, LoopClosure
 from .coordinates import choose_independent, one_dof_indices, resolve_configuration
 from .limits import resolve_torque_limits
 from .parameters import model_parameters, parameter_names, set_model_parameters
+from .reference import demonstration_trajectory, resolve_reference
 from .singularity import SingularityThresholds
 from .state import State
+from .task_space import TaskSpaceTrajectory
 
 __all__ = ["Robot"]
-
-_REFERENCE_FREQUENCIES = (2.0, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0, 31.0, 37.0)
 
 
 class Robot:
@@ -71,7 +74,9 @@ class Robot:
         variants: Names of the variants its description offers (for ``pcontrol info``).
         reference: ``(amplitude, frequency)`` (m,) each [rad or m, rad/s] of the robot's
             demonstration trajectory, sinusoids about the home pose
-            (:meth:`reference_trajectory`); default 0.05 and 2, 3, 5, 7, ... rad/s.
+            (:meth:`reference_trajectory`); default 0.05 and 2, 3, 5, 7, ... rad/s. Or
+            ``(amplitude, frequency, frame)``, (6,) each: sinusoids of that frame's pose
+            [m, rad] (:mod:`pcontrol.model.reference`).
 
     Raises:
         RobotDescriptionError: On unknown names, closures between frames of one body,
@@ -193,15 +198,7 @@ class Robot:
         q0[self._qidx_i] = q_guess[self._qidx_i]
         self._home = self.assemble(q_guess[self._qidx_i], guess=q0).q
         self._home.setflags(write=False)
-        if reference is None:
-            reference = (
-                np.full(self._m, 0.05),
-                np.resize(np.array(_REFERENCE_FREQUENCIES), self._m),
-            )
-        self._reference = (
-            as_vector(reference[0], self._m, "reference amplitude"),
-            as_vector(reference[1], self._m, "reference frequency"),
-        )
+        self._reference = resolve_reference(self._model, reference, self._m, where)
 
     # ------------------------------------------------------------------ description
     @property
@@ -342,15 +339,17 @@ class Robot:
         """The assembled home configuration (nq,) (read-only)."""
         return self._home
 
-    def reference_trajectory(self) -> Sinusoid:
-        """The robot's demonstration trajectory, inside its workspace.
+    def reference_trajectory(self) -> Sinusoid | TaskSpaceTrajectory:
+        """The robot's demonstration trajectory, inside its workspace, from the home pose.
 
-        Sinusoids of the independent coordinates about the home pose, amplitudes and
-        frequencies from the description (the seed robot's is the paper's section 5
-        trajectory).
+        Sinusoids of the independent coordinates about the home pose (the seed robot's is
+        the paper's section 5 trajectory), or, when the description names a frame (the
+        Stewart platforms' platform, the dual arm's box), sinusoids of that frame's pose
+        about its home pose through the inverse kinematics (a
+        :class:`~pcontrol.TaskSpaceTrajectory`); amplitudes and frequencies from the
+        description.
         """
-        amplitude, frequency = self._reference
-        return Sinusoid(self._home[self._qidx_i], amplitude, frequency)
+        return demonstration_trajectory(self, self._reference)
 
     @property
     def singularity(self) -> SingularityThresholds:
@@ -428,13 +427,35 @@ class Robot:
         pin.framesForwardKinematics(self._model, self._data, q)
         return self._kinematics.residual(self._data)
 
+    def q_index(self, joint: str) -> int | slice:
+        """A joint's entries of q (nq,): an int for a one-coordinate joint, else a slice.
+
+        Revolute and prismatic joints have one coordinate; a URDF ``continuous`` joint two
+        (cos, sin), a spherical joint four (a quaternion). ``q[robot.q_index(name)]`` is
+        always the joint's part of q. Raises UnknownNameError (with the valid names).
+        """
+        return coordinates.q_index(self._model, joint, self._name)
+
+    def v_index(self, joint: str) -> int | slice:
+        """A joint's entries of v (n,) (and of tau): an int for a one-DoF joint, else a slice.
+
+        Raises UnknownNameError (with the valid names).
+        """
+        return coordinates.v_index(self._model, joint, self._name)
+
+    def frame_id(self, frame: str) -> int:
+        """The Pinocchio id of a frame (``model.frames[id]``, ``data.oMf[id]``).
+
+        Raises UnknownNameError (with the valid names).
+        """
+        return coordinates.frame_id(self._model, frame, self._name)
+
     def frame_placement(self, q: np.ndarray | Sequence[float], frame: str) -> pin.SE3:
         """World placement of a frame at configuration ``q`` (nq,)."""
         q = as_vector(q, self.nq, "q")
-        if not self._model.existFrame(frame):
-            raise UnknownNameError("frame", frame, [f.name for f in self._model.frames])
+        fid = self.frame_id(frame)
         pin.framesForwardKinematics(self._model, self._data, q)
-        return pin.SE3(self._data.oMf[self._model.getFrameId(frame)])
+        return pin.SE3(self._data.oMf[fid])
 
     def assemble(
         self,

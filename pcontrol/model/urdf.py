@@ -44,7 +44,9 @@ Elements of ``pcontrol:closed_chain``:
 ``reference`` (optional)
     ``amplitude`` and ``frequency`` (m values each) [rad or m, rad/s]: sinusoids of the
     independent coordinates about the home pose, a demonstration trajectory inside the
-    workspace (:meth:`pcontrol.Robot.reference_trajectory`).
+    workspace (:meth:`pcontrol.Robot.reference_trajectory`). With ``frame`` (a frame
+    name), six values each [m, m, m, rad, rad, rad; rad/s]: sinusoids of that frame's pose
+    about its home pose (:mod:`pcontrol.model.reference`).
 ``include`` (zero or more)
     Another URDF's tree, added to this one before anything else is read (e.g. the two arms
     of a cooperative closed chain, ``urdf/dual_arm.urdf``)::
@@ -219,6 +221,7 @@ def read_urdf(path: Path) -> dict[str, Any]:
         spec["reference"] = (
             floats(reference[0], "amplitude", path),
             floats(reference[0], "frequency", path),
+            reference[0].get("frame"),
         )
     variants: dict[str, dict[str, Any]] = {}
     for el in chain.findall(f"{_NS}variant"):

@@ -243,7 +243,7 @@ def stewart_urdf(
     force_limit: float = 100.0,
     armature: float = 10.0,
     independent: Sequence[int] | None = None,
-    reference_amplitude: float = 0.02,
+    reference_amplitude: float | Sequence[float] = (0.02, 0.02, 0.02, 0.03, 0.03, 0.03),
     reference_frequencies: Sequence[float] | None = None,
 ) -> str:
     """The URDF (with its ``pcontrol:closed_chain`` element) of a Stewart platform.
@@ -282,8 +282,9 @@ def stewart_urdf(
             about g sqrt(20 m_p^2 / M_bar) for the platform mass m_p, exceeds 1 / period).
         independent: The six legs (1-based) whose lengths are the independent
             coordinates; default legs 1..6.
-        reference_amplitude: Amplitude of the demonstration sinusoids of the independent
-            leg lengths about home [m].
+        reference_amplitude: Amplitudes of the demonstration trajectory, sinusoids of the
+            platform's pose (frame ``platform_center``) about its home pose: x, y, z [m]
+            (world axes) and the rotation vector [rad] (six values, or one for all).
         reference_frequencies: Their six frequencies [rad/s]; default 2.0, 2.5, ..., 4.5.
 
     Returns:
@@ -333,6 +334,7 @@ def stewart_urdf(
             expected=6,
             received=len(frequencies),
         )
+    amplitudes = np.broadcast_to(np.asarray(reference_amplitude, dtype=float), (6,))
     name = name or ("stewart" if n_legs == 6 else f"stewart_{n_legs}")
     directions = geometry.leg_directions()
     cyl_d, cyl_a = _cylinder_inertia(cylinder_mass, cylinder_radius, cylinder_length)
@@ -495,8 +497,9 @@ def stewart_urdf(
         )
     out += [
         "    </pcontrol:home>",
-        "    <!-- sinusoids of the independent leg lengths about home [m, rad/s] -->",
-        f'    <pcontrol:reference amplitude="{_vec([reference_amplitude] * 6)}" '
+        "    <!-- sinusoids of the platform's pose about home: x y z [m], rotation vector "
+        "[rad]; [rad/s] -->",
+        f'    <pcontrol:reference frame="platform_center" amplitude="{_vec(amplitudes)}" '
         f'frequency="{_vec(frequencies)}"/>',
         "  </pcontrol:closed_chain>",
         "</robot>",

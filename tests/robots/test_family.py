@@ -44,7 +44,10 @@ def test_adaptive_tracking_with_ten_percent_error(robot, record_property):
     first = float(np.sqrt(np.mean(err[res.t < 1.0] ** 2)))
     last = float(np.sqrt(np.mean(err[res.t > duration - 1.0] ** 2)))
     record_property("rms_error_first_last_second", [first, last])
-    amplitude = float(np.abs(traj.amplitude).max())
+    # the reference's amplitude in the independent coordinates: half its largest
+    # peak-to-peak excursion (the Stewart platforms' and the dual arm's references are
+    # poses of a frame, turned into the independent coordinates by inverse kinematics)
+    amplitude = float(0.5 * np.ptp(res.theta_des, axis=0).max())
     # measured on the bundled robots: max error 0.5-1.2 % of the amplitude, last second
     # 0.32-0.80 x the first
     assert err.max() < 0.025 * amplitude
