@@ -13,11 +13,13 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
 * :mod:`pcontrol.model`: :class:`Robot` (description, immutable: open tree +
   :class:`LoopClosure` s + actuation), closure kinematics and assembly, :class:`State`
   (the working state at one (q, v): A, J, Jdot, M, C, N, P_omega, reduced dynamics,
-  regressor), :func:`forward_dynamics`, parameters, the URDF / MJCF readers;
+  regressor), :func:`forward_dynamics`, parameters, the URDF / MJCF readers, task-space
+  references (:class:`TaskSpaceTrajectory`);
 * :mod:`pcontrol.distribution`: torque redistribution (:class:`MinimumNorm`,
   :class:`ExactBounded`, :class:`QuadraticProgram`, :class:`InPlaceOSQP`);
 * :mod:`pcontrol.control`: :class:`AdaptiveHybridController` (the paper's law),
-  :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`;
+  :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`, :func:`inverse_dynamics`
+  (the exact closed-chain inverse dynamics, redistributed);
 * :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
 * :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`;
 * :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
@@ -29,8 +31,10 @@ from .control import (
     ComputedTorqueController,
     ControlOutput,
     ForceLaw,
+    InverseDynamics,
     Lyapunov,
     default_parameter_bounds,
+    inverse_dynamics,
 )
 from .distribution import (
     Distribution,
@@ -107,6 +111,7 @@ __all__ = [
     "ForwardDynamics",
     "InPlaceOSQP",
     "InvalidInputError",
+    "InverseDynamics",
     "LinkParameters",
     "LoopClosure",
     "LoopClosureError",
@@ -142,6 +147,7 @@ __all__ = [
     "constraint_dynamics",
     "default_parameter_bounds",
     "forward_dynamics",
+    "inverse_dynamics",
     "link_parameters",
     "load_robot",
     "make_distributor",

@@ -3,9 +3,11 @@
 It holds the shared step pipeline (:mod:`~pcontrol.control.base`: state, singularity
 policy, motion law, force law, redistribution, :class:`ControlOutput`), the adaptive law
 (:class:`AdaptiveHybridController`, the paper's (21), (22), (28), its Lyapunov function
-(29)), the computed-torque baseline (:class:`ComputedTorqueController`) and the force law
-(:class:`ForceLaw`, the paper's (23)). It may import the model and distribution layers and
-pcontrol's foundation modules, nothing above them (not the simulator).
+(29)), the computed-torque baseline (:class:`ComputedTorqueController`), the force law
+(:class:`ForceLaw`, the paper's (23)) and the exact closed-chain inverse dynamics
+redistributed onto the actuators (:func:`inverse_dynamics`). It may import the model and
+distribution layers and pcontrol's foundation modules, nothing above them (not the
+simulator).
 """
 
 from .adaptive import (
@@ -18,6 +20,7 @@ from .adaptive import (
 from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, HybridControllerBase
 from .computed_torque import ComputedTorqueController
 from .force_law import ForceLaw
+from .inverse_dynamics import InverseDynamics, inverse_dynamics
 
 __all__ = [
     "DEFAULT_ADAPTATION",
@@ -29,6 +32,8 @@ __all__ = [
     "ControlOutput",
     "ForceLaw",
     "HybridControllerBase",
+    "InverseDynamics",
     "Lyapunov",
     "default_parameter_bounds",
+    "inverse_dynamics",
 ]
