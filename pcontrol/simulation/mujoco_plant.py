@@ -1,0 +1,236 @@
+r"""A MuJoCo plant: any robot simulated by MuJoCo, read back in pcontrol's conventions.
+
+:class:`MujocoPlant` writes the robot as MJCF (:mod:`pcontrol.model.mjcf_export`), holds
+MuJoCo's ``MjModel`` and ``MjData``, and speaks pcontrol's language:
+
+* :meth:`~MujocoPlant.reset` sets (q, v) in pcontrol's joint order (or, with
+  :meth:`~MujocoPlant.reset_reduced`, the independent coordinates, assembled);
+* :meth:`~MujocoPlant.step` applies actuator torques tau_a (n_a,) held over a duration, a
+  whole number of MuJoCo steps (torques outside the robot's limits are refused: MuJoCo
+  would clamp them silently);
+* :attr:`~MujocoPlant.q`, :attr:`~MujocoPlant.v` read the state back, and
+  :meth:`~MujocoPlant.closure_forces` the closure forces as pcontrol's multipliers: the
+  generalised force of MuJoCo's equality constraints,
+  :math:`f = J_{\text{eq}}^T\,\mathrm{efc\_force}` (in pcontrol's velocity order), is
+  :math:`A^T\lambda` of (10), so :math:`\lambda = (AA^T)^{-1}Af`, on pcontrol's selected rows
+  with its sign (the force on body 2 of each closure, world axes) whatever MuJoCo's own
+  rows are. This map is exact; the forces themselves are MuJoCo's soft-constraint forces,
+  within the constraint softness of the rigid ones (measured in the tests).
+
+Its interface is what a sampled simulation needs (set a state, hold torques over a
+period, read the state and the forces), so that ``Simulator`` can drive it like its own
+plants. MuJoCo is optional: ``pip install "pcontrol[mujoco]"``.
+
+Imports: numpy, mujoco (at construction), :mod:`pcontrol.errors`,
+:mod:`pcontrol.validation`, :mod:`pcontrol.model`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError, SolverNotInstalledError
+from ..model import Robot, State
+from ..model.mjcf_export import DEFAULT_TIMESTEP, mjcf_joints, mjcf_string
+from ..validation import as_vector
+
+__all__ = ["MujocoPlant", "import_mujoco"]
+
+_ROUNDING = 1e-12  # torque excess over a limit, relative to max(1, |limit|), taken as rounding
+
+
+def import_mujoco() -> Any:
+    """The ``mujoco`` module, or a SolverNotInstalledError that says how to install it."""
+    try:
+        import mujoco
+    except ImportError:
+        raise SolverNotInstalledError(
+            "the MuJoCo plant needs the mujoco package: pip install 'pcontrol[mujoco]'",
+            solver="mujoco",
+            installed=(),
+            install="pip install 'pcontrol[mujoco]'",
+        ) from None
+    return mujoco
+
+
+class MujocoPlant:
+    """A robot simulated by MuJoCo, with pcontrol's joint order, torques and forces.
+
+    Args:
+        robot: The true robot (its parameters are the plant's).
+        timestep: MuJoCo's time step [s].
+        xml: An MJCF text to simulate instead of the export (it must name the robot's
+            joints and actuate its actuated joints in order, as the export does).
+        **export_options: Passed to :func:`~pcontrol.model.mjcf_export.mjcf_string`
+            (``integrator``, ``solref``, ``solimp``, ``joint_limits``, ...).
+
+    Attributes:
+        robot: The robot.
+        xml: The MJCF text simulated.
+        model: MuJoCo's ``MjModel``.
+        data: MuJoCo's ``MjData``.
+
+    Raises:
+        SolverNotInstalledError: MuJoCo is not installed.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        timestep: float = DEFAULT_TIMESTEP,
+        xml: str | None = None,
+        **export_options: Any,
+    ) -> None:
+        mujoco = import_mujoco()
+        self._mujoco = mujoco
+        self.robot = robot
+        self.xml = mjcf_string(robot, timestep=timestep, **export_options) if xml is None else xml
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        model = robot.model
+        joints = mjcf_joints(robot)
+        self._joints = []  # (pinocchio q index, v index, MuJoCo qpos adr, dof adr, unbounded)
+        for jid, joint in enumerate(joints, start=1):
+            mj = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, joint.name)
+            if mj < 0:
+                raise InvalidInputError(
+                    f"the MJCF model has no joint {joint.name!r}",
+                    name="xml",
+                    expected=joint.name,
+                    received=None,
+                )
+            self._joints.append(
+                (
+                    int(model.idx_qs[jid]),
+                    int(model.idx_vs[jid]),
+                    int(self.model.jnt_qposadr[mj]),
+                    int(self.model.jnt_dofadr[mj]),
+                    joint.unbounded,
+                )
+            )
+        self._dof = np.array([j[3] for j in self._joints])  # MuJoCo dof of each pinocchio v
+        if self.model.nu != robot.n_a:
+            raise InvalidInputError(
+                f"the MJCF model has {self.model.nu} actuators for the robot's {robot.n_a}",
+                name="xml",
+                expected=robot.n_a,
+                received=self.model.nu,
+            )
+        self._equality = mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        self.reset(robot.home)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def timestep(self) -> float:
+        """MuJoCo's time step [s]."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        """MuJoCo's simulated time since the last reset [s]."""
+        return float(self.data.time)
+
+    def reset(
+        self,
+        q: np.ndarray | Sequence[float],
+        v: np.ndarray | Sequence[float] | None = None,
+    ) -> None:
+        """Set (q, v) (pcontrol's order, (nq,) and (n,)), the time to 0, no torque."""
+        robot, data = self.robot, self.data
+        q = as_vector(q, robot.nq, "q")
+        v = np.zeros(robot.n) if v is None else as_vector(v, robot.n, "v")
+        self._mujoco.mj_resetData(self.model, data)
+        for iq, iv, adr, dof, unbounded in self._joints:
+            data.qpos[adr] = np.arctan2(q[iq + 1], q[iq]) if unbounded else q[iq]
+            data.qvel[dof] = v[iv]
+        data.ctrl[:] = 0.0
+        self._mujoco.mj_forward(self.model, data)
+
+    def reset_reduced(
+        self,
+        theta: np.ndarray | Sequence[float],
+        theta_dot: np.ndarray | Sequence[float],
+        guess: np.ndarray | Sequence[float] | None = None,
+    ) -> State:
+        """Set the state at independent coordinates (assembled, v = J theta_dot); returns it."""
+        state = self.robot.reduced_state(theta, theta_dot, guess)
+        self.reset(state.q, state.v)
+        return state
+
+    @property
+    def q(self) -> np.ndarray:
+        """The configuration (nq,) in pcontrol's order (a new array)."""
+        out = np.empty(self.robot.nq)
+        qpos = self.data.qpos
+        for iq, _, adr, _, unbounded in self._joints:
+            if unbounded:
+                out[iq], out[iq + 1] = np.cos(qpos[adr]), np.sin(qpos[adr])
+            else:
+                out[iq] = qpos[adr]
+        return out
+
+    @property
+    def v(self) -> np.ndarray:
+        """The joint velocities (n,) in pcontrol's order (a new array)."""
+        return np.array(self.data.qvel[self._dof])
+
+    def state(self) -> State:
+        """pcontrol's :class:`~pcontrol.State` at the plant's (q, v).
+
+        The loops close only to MuJoCo's constraint softness.
+        """
+        return self.robot.state(self.q, self.v)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, tau_a: np.ndarray | Sequence[float], duration: float | None = None) -> None:
+        """Hold actuator torques over ``duration`` [s] (default one time step).
+
+        Raises:
+            InvalidInputError: Torques of the wrong shape, non-finite, or outside the robot's
+                limits (beyond rounding); a duration that is not a whole number of steps.
+        """
+        robot = self.robot
+        tau = as_vector(tau_a, robot.n_a, "tau_a")
+        excess = np.maximum(tau - robot.torque_upper, robot.torque_lower - tau)
+        tolerance = _ROUNDING * np.maximum(
+            1.0, np.abs(np.where(np.isfinite(robot.torque_upper), robot.torque_upper, 1.0))
+        )
+        if np.any(excess > tolerance):
+            bad = np.flatnonzero(excess > tolerance)
+            raise InvalidInputError(
+                f"torques outside the limits at actuators {bad.tolist()} "
+                f"({np.array2string(tau[bad], precision=6)}): MuJoCo would clamp them silently",
+                name="tau_a",
+                expected=(robot.torque_lower, robot.torque_upper),
+                received=tau,
+            )
+        h = self.timestep
+        steps = 1 if duration is None else round(float(duration) / h)
+        if duration is not None and (steps < 1 or abs(steps * h - duration) > 1e-9 * duration):
+            raise InvalidInputError(
+                f"the duration {duration} s must be a whole number of MuJoCo steps of {h} s",
+                name="duration",
+                expected=f"k x {h}",
+                received=duration,
+            )
+        self.data.ctrl[:] = np.clip(tau, robot.torque_lower, robot.torque_upper)
+        for _ in range(steps):
+            self._mujoco.mj_step(self.model, self.data)
+
+    def closure_forces(self) -> np.ndarray:
+        r"""The closure forces lambda (k,) at the current state and torques.
+
+        :math:`\lambda = (AA^T)^{-1}A\,J_{\text{eq}}^T\,\mathrm{efc\_force}` (module
+        docstring): pcontrol's rows and sign, from MuJoCo's equality-constraint forces
+        recomputed at the current (q, v) and torques (``mj_forward``).
+        """
+        mujoco, model, data = self._mujoco, self.model, self.data
+        mujoco.mj_forward(model, data)
+        forces = np.where(data.efc_type == self._equality, data.efc_force, 0.0)
+        generalised = np.zeros(model.nv)
+        mujoco.mj_mulJacTVec(model, data, generalised, forces)
+        return self.state().force_map @ generalised[self._dof]
