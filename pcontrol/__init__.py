@@ -21,7 +21,8 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
   :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`, :func:`inverse_dynamics`
   (the exact closed-chain inverse dynamics, redistributed);
 * :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
-* :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`;
+* :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`,
+  :class:`MujocoPlant` (optional MuJoCo);
 * :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
   the command line.
 """
@@ -82,7 +83,7 @@ from .model import (
     perturb_parameters,
 )
 from .robots import bundled_robots, load_robot
-from .simulation import Faults, SimulationResult, Simulator, check_reference
+from .simulation import Faults, MujocoPlant, SimulationResult, Simulator, check_reference
 from .trajectory import (
     Polynomial,
     ReferenceSample,
@@ -117,6 +118,7 @@ __all__ = [
     "LoopClosureError",
     "Lyapunov",
     "MinimumNorm",
+    "MujocoPlant",
     "PControlError",
     "PinocchioConstraintSolver",
     "Polynomial",

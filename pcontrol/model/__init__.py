@@ -6,7 +6,7 @@ closures, actuation, limits, independent coordinates; immutable), the closure ki
 assembly (:mod:`~pcontrol.model.assembly`), the working state at one (q, v)
 (:class:`State`: J, Jdot, M, C, N, the projector, the reduced dynamics, the regressor),
 task-space references (:class:`TaskSpaceTrajectory`: a frame's pose, :class:`PoseTrajectory`,
-through the closed chain's inverse kinematics),
+through the closed chain's inverse kinematics), the MJCF export (:func:`write_mjcf`),
 forward dynamics (:mod:`~pcontrol.model.dynamics`), the dynamic parameters
 (:mod:`~pcontrol.model.parameters`) and the readers of robot description files (URDF with
 pcontrol's loop specification, MJCF: :mod:`~pcontrol.model.loading`). It may import
@@ -24,6 +24,7 @@ from .dynamics import (
     forward_dynamics,
 )
 from .loading import read_robot
+from .mjcf_export import mjcf_string, write_mjcf
 from .parameters import (
     LinkParameters,
     link_parameters,
@@ -58,8 +59,10 @@ __all__ = [
     "constraint_dynamics",
     "forward_dynamics",
     "link_parameters",
+    "mjcf_string",
     "parameter_scales",
     "parameters_from_links",
     "perturb_parameters",
     "read_robot",
+    "write_mjcf",
 ]
