@@ -241,6 +241,8 @@ class TaskSpaceTrajectory:
         plane: For a frame name: the plane of a planar task (see :class:`TaskSpace`).
         components: For a frame name: ``"pose"`` or ``"position"``.
         guess: Configuration (nq,) whose assembly mode is kept; default the robot's home.
+        start_time: The instant solved first, from ``guess`` [s]; every other instant is
+            reached from it by continuation in time.
         max_time_step: Largest time step of the continuation between a cached solution and
             a new instant [s].
         tolerance: Newton's target on max |[H; e]| [m or rad].
@@ -262,6 +264,7 @@ class TaskSpaceTrajectory:
         plane: Any = None,
         components: str | None = None,
         guess: np.ndarray | Sequence[float] | None = None,
+        start_time: float = 0.0,
         max_time_step: float = 0.02,
         tolerance: float = 1e-13,
         max_iterations: int = 50,
@@ -289,6 +292,7 @@ class TaskSpaceTrajectory:
         self.robot, self.task, self.target = robot, task, target
         self.size = robot.m
         self.max_time_step = float(max_time_step)
+        self.start_time = float(start_time)
         self.tolerance, self.max_iterations = float(tolerance), int(max_iterations)
         self._guess = np.array(robot.home if guess is None else as_vector(guess, robot.nq, "guess"))
         self._data = robot.model.createData()
@@ -350,7 +354,7 @@ class TaskSpaceTrajectory:
         if hit is not None:
             return hit
         if not self._times:
-            return self._store(self._instant(t, self._guess, None))
+            self._store(self._instant(self.start_time, self._guess, None))
         i = bisect.bisect_left(self._times, t)
         near = min(
             (self._times[j] for j in (i - 1, i) if 0 <= j < len(self._times)),

@@ -17,9 +17,18 @@ MuJoCo's ``MjModel`` and ``MjData``, and speaks pcontrol's language:
   rows are. This map is exact; the forces themselves are MuJoCo's soft-constraint forces,
   within the constraint softness of the rigid ones (measured in the tests).
 
-Its interface is what a sampled simulation needs (set a state, hold torques over a
-period, read the state and the forces), so that ``Simulator`` can drive it like its own
-plants. MuJoCo is optional: ``pip install "pcontrol[mujoco]"``.
+Its interface is what a sampled simulation needs, so that ``Simulator`` can drive it like
+its own plants; one control period of its sampled loop reads::
+
+    plant.reset_reduced(theta0, theta_dot0)                 # once, at the start
+    q, v = plant.q, plant.v                                 # the measurement at t_k
+    force = plant.closure_forces()                          # under the torques held so far
+    out = controller.step(t_k, q, v, force)
+    plant.apply(out.tau_a)                                  # for the log: plant.state(),
+    logged = plant.closure_forces()                         # the forces under the new torques
+    plant.step(out.tau_a, controller.period)                # held over the period
+
+MuJoCo is optional: ``pip install "pcontrol[mujoco]"``.
 
 Imports: numpy, mujoco (at construction), :mod:`pcontrol.errors`,
 :mod:`pcontrol.validation`, :mod:`pcontrol.model`.
@@ -186,19 +195,18 @@ class MujocoPlant:
         return self.robot.state(self.q, self.v)
 
     # ------------------------------------------------------------------ stepping
-    def step(self, tau_a: np.ndarray | Sequence[float], duration: float | None = None) -> None:
-        """Hold actuator torques over ``duration`` [s] (default one time step).
+    def apply(self, tau_a: np.ndarray | Sequence[float]) -> None:
+        """Set the actuator torques (n_a,) [N m or N] without stepping.
 
         Raises:
             InvalidInputError: Torques of the wrong shape, non-finite, or outside the robot's
-                limits (beyond rounding); a duration that is not a whole number of steps.
+                limits (beyond rounding).
         """
         robot = self.robot
         tau = as_vector(tau_a, robot.n_a, "tau_a")
         excess = np.maximum(tau - robot.torque_upper, robot.torque_lower - tau)
-        tolerance = _ROUNDING * np.maximum(
-            1.0, np.abs(np.where(np.isfinite(robot.torque_upper), robot.torque_upper, 1.0))
-        )
+        limit = np.maximum(np.abs(robot.torque_lower), np.abs(robot.torque_upper))
+        tolerance = _ROUNDING * np.maximum(1.0, np.nan_to_num(limit, posinf=1.0))
         if np.any(excess > tolerance):
             bad = np.flatnonzero(excess > tolerance)
             raise InvalidInputError(
@@ -208,6 +216,15 @@ class MujocoPlant:
                 expected=(robot.torque_lower, robot.torque_upper),
                 received=tau,
             )
+        self.data.ctrl[:] = np.clip(tau, robot.torque_lower, robot.torque_upper)
+
+    def step(self, tau_a: np.ndarray | Sequence[float], duration: float | None = None) -> None:
+        """Hold actuator torques over ``duration`` [s] (default one time step).
+
+        Raises:
+            InvalidInputError: Torques as :meth:`apply` refuses them; a duration that is not
+                a whole number of steps.
+        """
         h = self.timestep
         steps = 1 if duration is None else round(float(duration) / h)
         if duration is not None and (steps < 1 or abs(steps * h - duration) > 1e-9 * duration):
@@ -217,7 +234,7 @@ class MujocoPlant:
                 expected=f"k x {h}",
                 received=duration,
             )
-        self.data.ctrl[:] = np.clip(tau, robot.torque_lower, robot.torque_upper)
+        self.apply(tau_a)
         for _ in range(steps):
             self._mujoco.mj_step(self.model, self.data)
 

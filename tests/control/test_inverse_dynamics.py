@@ -141,6 +141,10 @@ def test_a_distributor_object_and_invalid_inputs(seed_robot):
     by_object = inverse_dynamics(s, [1.0, 0.0], distribution=pcontrol.ExactBounded())
     by_name = inverse_dynamics(s, [1.0, 0.0], distribution="exact_bounded")
     assert np.array_equal(by_object.tau_a, by_name.tau_a)
+    # a weighted torque norm: other torques, the same motion
+    weighted = inverse_dynamics(s, [1.0, 0.0], torque_weight=[1.0, 10.0, 1.0])
+    assert np.abs(weighted.tau_a - by_name.tau_a).max() > 1e-4
+    assert np.abs(forward_dynamics(s, weighted.tau_a).theta_ddot - [1.0, 0.0]).max() < 1e-12
     with pytest.raises(InvalidInputError):
         inverse_dynamics(s, [1.0, 0.0, 0.0])
     with pytest.raises(InvalidInputError):

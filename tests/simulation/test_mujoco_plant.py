@@ -91,7 +91,7 @@ def test_the_force_map_is_exact(robot, rng):
     for s in reachable_states(robot, rng, count=2):
         plant.reset(s.q, s.v)
         limit = np.where(np.isfinite(robot.torque_upper), robot.torque_upper, 1.0)
-        plant.data.ctrl[:] = 0.2 * rng.uniform(-1, 1, robot.n_a) * limit
+        plant.apply(0.2 * rng.uniform(-1, 1, robot.n_a) * limit)
         lam = plant.closure_forces()
         data = plant.data
         equality = data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
