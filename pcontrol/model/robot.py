@@ -428,26 +428,18 @@ class Robot:
         return self._kinematics.residual(self._data)
 
     def q_index(self, joint: str) -> int | slice:
-        """A joint's entries of q (nq,): an int for a one-coordinate joint, else a slice.
+        """A joint's entries of q (nq,): an int (one coordinate) or a slice (UnknownNameError).
 
-        Revolute and prismatic joints have one coordinate; a URDF ``continuous`` joint two
-        (cos, sin), a spherical joint four (a quaternion). ``q[robot.q_index(name)]`` is
-        always the joint's part of q. Raises UnknownNameError (with the valid names).
+        A URDF ``continuous`` joint has two (cos, sin), a spherical one four (a quaternion).
         """
         return coordinates.q_index(self._model, joint, self._name)
 
     def v_index(self, joint: str) -> int | slice:
-        """A joint's entries of v (n,) (and of tau): an int for a one-DoF joint, else a slice.
-
-        Raises UnknownNameError (with the valid names).
-        """
+        """A joint's entries of v (n,) and tau: an int (one DoF) or a slice (UnknownNameError)."""
         return coordinates.v_index(self._model, joint, self._name)
 
     def frame_id(self, frame: str) -> int:
-        """The Pinocchio id of a frame (``model.frames[id]``, ``data.oMf[id]``).
-
-        Raises UnknownNameError (with the valid names).
-        """
+        """The Pinocchio id of a frame, for ``data.oMf[id]`` (UnknownNameError if none)."""
         return coordinates.frame_id(self._model, frame, self._name)
 
     def frame_placement(self, q: np.ndarray | Sequence[float], frame: str) -> pin.SE3:
