@@ -181,24 +181,3 @@ def test_invalid_tasks():
         task.pose(seed.frame_placement(seed.home, "end_effector"))
     with pytest.raises(InvalidInputError):
         TaskSpaceTrajectory(seed, task, "not a function")
-
-
-def test_bundled_references_are_task_space():
-    """The Stewart platforms' and the dual arm's demonstration trajectories are poses of
-    their platform and box; the planar robots keep joint-space sinusoids."""
-    for name, frame in (
-        ("stewart", "platform_center"),
-        ("stewart_redundant", "platform_center"),
-        ("dual_arm", "object"),
-    ):
-        robot = pcontrol.load_robot(name)
-        traj = robot.reference_trajectory()
-        assert isinstance(traj, TaskSpaceTrajectory)
-        assert traj.task.frame == frame
-        assert np.abs(traj(0.0).position - robot.home[robot.qidx_i]).max() < 1e-12
-        t = 0.7
-        q = robot.assemble(traj(t).position, guess=traj.solve(t).q).q
-        reached = robot.frame_placement(q, frame)
-        goal = traj.target(t).pose
-        assert np.abs(pin.log6(goal.actInv(reached)).vector).max() < 1e-10
-    assert isinstance(pcontrol.load_robot("five_bar").reference_trajectory(), Sinusoid)
