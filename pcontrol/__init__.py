@@ -13,13 +13,16 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
 * :mod:`pcontrol.model`: :class:`Robot` (description, immutable: open tree +
   :class:`LoopClosure` s + actuation), closure kinematics and assembly, :class:`State`
   (the working state at one (q, v): A, J, Jdot, M, C, N, P_omega, reduced dynamics,
-  regressor), :func:`forward_dynamics`, parameters, the URDF / MJCF readers;
+  regressor), :func:`forward_dynamics`, parameters, the URDF / MJCF readers, task-space
+  references (:class:`TaskSpaceTrajectory`);
 * :mod:`pcontrol.distribution`: torque redistribution (:class:`MinimumNorm`,
   :class:`ExactBounded`, :class:`QuadraticProgram`, :class:`InPlaceOSQP`);
 * :mod:`pcontrol.control`: :class:`AdaptiveHybridController` (the paper's law),
-  :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`;
+  :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`, :func:`inverse_dynamics`
+  (the exact closed-chain inverse dynamics, redistributed);
 * :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
-* :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`;
+* :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`,
+  :class:`MujocoPlant` (optional MuJoCo);
 * :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
   the command line.
 """
@@ -29,8 +32,10 @@ from .control import (
     ComputedTorqueController,
     ControlOutput,
     ForceLaw,
+    InverseDynamics,
     Lyapunov,
     default_parameter_bounds,
+    inverse_dynamics,
 )
 from .distribution import (
     Distribution,
@@ -62,9 +67,14 @@ from .model import (
     LinkParameters,
     LoopClosure,
     PinocchioConstraintSolver,
+    PoseSample,
+    PoseTrajectory,
     Robot,
     SingularityThresholds,
     State,
+    TaskSpace,
+    TaskSpaceSample,
+    TaskSpaceTrajectory,
     constraint_dynamics,
     forward_dynamics,
     link_parameters,
@@ -73,8 +83,15 @@ from .model import (
     perturb_parameters,
 )
 from .robots import bundled_robots, load_robot
-from .simulation import Faults, SimulationResult, Simulator, check_reference
-from .trajectory import Polynomial, ReferenceSample, SampledTrajectory, Sinusoid, paper_trajectory
+from .simulation import Faults, MujocoPlant, SimulationResult, Simulator, check_reference
+from .trajectory import (
+    Polynomial,
+    ReferenceSample,
+    SampledTrajectory,
+    Sinusoid,
+    Trajectory,
+    paper_trajectory,
+)
 
 __version__ = "0.1.0"
 
@@ -95,14 +112,18 @@ __all__ = [
     "ForwardDynamics",
     "InPlaceOSQP",
     "InvalidInputError",
+    "InverseDynamics",
     "LinkParameters",
     "LoopClosure",
     "LoopClosureError",
     "Lyapunov",
     "MinimumNorm",
+    "MujocoPlant",
     "PControlError",
     "PinocchioConstraintSolver",
     "Polynomial",
+    "PoseSample",
+    "PoseTrajectory",
     "QuadraticProgram",
     "ReferenceSample",
     "Robot",
@@ -117,6 +138,10 @@ __all__ = [
     "SolverError",
     "SolverNotInstalledError",
     "State",
+    "TaskSpace",
+    "TaskSpaceSample",
+    "TaskSpaceTrajectory",
+    "Trajectory",
     "UnknownNameError",
     "__version__",
     "bundled_robots",
@@ -124,6 +149,7 @@ __all__ = [
     "constraint_dynamics",
     "default_parameter_bounds",
     "forward_dynamics",
+    "inverse_dynamics",
     "link_parameters",
     "load_robot",
     "make_distributor",
