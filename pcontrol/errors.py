@@ -16,18 +16,27 @@ Tree::
     ├── SingularConfigurationError     parametrisation or actuation singularity
     ├── SolverError                    a QP solver failed in a way pcontrol cannot hide
     │   └── SolverNotInstalledError    unknown or uninstalled QP solver (says how to install)
-    └── SingularityWarning (a Warning) close to a singularity
+    └── OutputError                    a result cannot be written (existing file, unwritable)
+
+    SingularityWarning (a UserWarning)     close to a singularity
+    AssemblyModeWarning (a UserWarning)    pcontrol chose an assembly mode (no home pose given)
+
+Every error pickles with its message and attributes (``__reduce__``), so that a process
+pool reports the real error, not a failure to rebuild it.
 """
 
 from __future__ import annotations
 
+import pickle
 from collections.abc import Iterable
 from typing import Any
 
 __all__ = [
     "AssemblyError",
+    "AssemblyModeWarning",
     "InvalidInputError",
     "LoopClosureError",
+    "OutputError",
     "PControlError",
     "RobotDescriptionError",
     "SingularConfigurationError",
@@ -52,6 +61,45 @@ class PControlError(Exception):
         self.context = dict(context)
         for key, value in context.items():
             setattr(self, key, value)
+
+    def relocate(
+        self, prefix: str | None = None, suffix: str | None = None, **context: Any
+    ) -> PControlError:
+        """Prefix (e.g. with ``path:line``) or extend the message and add attributes, in place.
+
+        Used by the readers to say where in a file an error raised deeper comes from.
+
+        Args:
+            prefix: Text put before the message (``"<prefix>: <message>"``).
+            suffix: Text appended to the message.
+            **context: Attributes to set (and add to :attr:`context`).
+
+        Returns:
+            The error itself, to be re-raised.
+        """
+        if prefix:
+            self.message = f"{prefix}: {self.message}"
+        if suffix:
+            self.message += suffix
+        if prefix or suffix:
+            self.args = (self.message, *self.args[1:])
+        self.context.update(context)
+        for key, value in context.items():
+            setattr(self, key, value)
+        return self
+
+    def __reduce__(self):
+        # Rebuilt without calling __init__ (subclasses have their own signatures, e.g.
+        # UnknownNameError(kind, name, valid)): the class, its args and its attributes.
+        # An attribute that cannot be pickled travels as its repr.
+        state = {}
+        for key, value in self.__dict__.items():
+            try:
+                pickle.dumps(value)
+            except Exception:  # anything unpicklable travels as its text
+                value = repr(value)
+            state[key] = value
+        return _rebuild, (type(self), self.args, state)
 
 
 class RobotDescriptionError(PControlError, ValueError):
@@ -136,5 +184,33 @@ class SolverNotInstalledError(SolverError, ValueError):
     """
 
 
+class OutputError(PControlError, OSError):
+    """A result cannot be written where asked.
+
+    An existing file that pcontrol did not write, a folder that cannot be created, a place
+    without write permission.
+
+    Attributes:
+        path: The file or folder concerned.
+        reason: What is wrong (the operating system's words when it refused).
+    """
+
+
 class SingularityWarning(UserWarning):
     """Issued when a condition number exceeds the warning threshold (but not the error one)."""
+
+
+class AssemblyModeWarning(UserWarning):
+    """pcontrol chose an assembly mode itself: a robot was built without a home pose.
+
+    The message says which mode (the assembled home pose, the closure residual there and
+    the signs of the dependent joints' angles); give ``home=`` to choose another.
+    """
+
+
+def _rebuild(cls: type, args: tuple, state: dict) -> PControlError:
+    """Unpickle a :class:`PControlError` (internal, see ``PControlError.__reduce__``)."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error

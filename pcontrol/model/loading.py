@@ -1,24 +1,46 @@
 """Loading a robot description file (URDF or MJCF) into a :class:`pcontrol.Robot`.
 
-:func:`read_robot` reads one file: the format from the suffix (or given), the variant and
-the overrides applied, the robot built (its home pose assembled). Names of bundled robots
-are resolved one layer up, by :func:`pcontrol.load_robot` (:mod:`pcontrol.robots`).
+:func:`read_robot` reads one file: the format from the suffix (or given), the file checked
+before anything else reads it (numbers, structure, physical inertials, contained
+includes: :mod:`pcontrol.model.urdf`, :mod:`pcontrol.model.mjcf`), the variant and the
+overrides applied, the robot built (its home pose assembled) and its reduced mass matrix
+checked. A plain description without loops (a URDF without ``pcontrol:closed_chain``,
+an MJCF without ``<connect>``) takes its closures and actuated joints from the caller.
+Without a home pose, pcontrol looks for an assembly itself (:mod:`pcontrol.model.
+default_home`) and says which one it chose (an :class:`~pcontrol.errors.
+AssemblyModeWarning`). Names of bundled robots are resolved one layer up, by
+:func:`pcontrol.load_robot` (:mod:`pcontrol.robots`).
 
-Imports: :mod:`pcontrol.errors`, :mod:`pcontrol.model.urdf`, :mod:`pcontrol.model.mjcf`,
-:mod:`pcontrol.model.robot`.
+Imports: numpy, :mod:`pcontrol.errors` and the model modules :mod:`~pcontrol.model.urdf`,
+:mod:`~pcontrol.model.mjcf`, :mod:`~pcontrol.model.robot`, :mod:`~pcontrol.model.closures`,
+:mod:`~pcontrol.model.includes`, :mod:`~pcontrol.model.xmltools`,
+:mod:`~pcontrol.model.default_home`.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import InvalidInputError, RobotDescriptionError, UnknownNameError
+import numpy as np
+
+from ..errors import (
+    AssemblyModeWarning,
+    InvalidInputError,
+    PControlError,
+    RobotDescriptionError,
+    UnknownNameError,
+)
+from .closures import LoopClosure
+from .default_home import assembly_mode_text, default_home
+from .includes import include_roots as resolve_roots
 from .mjcf import read_mjcf
 from .robot import Robot
 from .urdf import read_urdf
+from .xmltools import check_file
 
 __all__ = [
     "FORMATS",
@@ -66,6 +88,62 @@ def description_format(path: Path, fmt: str | None = None) -> str:
     )
 
 
+def _closures(value: Any) -> list[LoopClosure]:
+    """Closures given in code: LoopClosure objects or mappings of their fields (internal)."""
+    if isinstance(value, (LoopClosure, Mapping)):
+        value = [value]
+    out = []
+    try:
+        items = list(value)
+    except TypeError:
+        items = None
+    if not items:
+        raise InvalidInputError(
+            f"closures must be a non-empty list of pcontrol.LoopClosure, got {value!r}",
+            name="closures",
+            expected="a list of LoopClosure",
+            received=type(value).__name__,
+        )
+    for item in items:
+        if isinstance(item, Mapping):
+            try:
+                item = LoopClosure(**item)
+            except TypeError as exc:
+                raise InvalidInputError(
+                    f"closures: cannot build a LoopClosure from {dict(item)!r}: {exc}",
+                    name="closures",
+                    expected="name, frame1, frame2, kind, rows",
+                    received=dict(item),
+                ) from None
+        if not isinstance(item, LoopClosure):
+            raise InvalidInputError(
+                f"closures must hold pcontrol.LoopClosure objects, got {type(item).__name__}",
+                name="closures",
+                expected="LoopClosure",
+                received=type(item).__name__,
+            )
+        out.append(item)
+    return out
+
+
+def _names(value: Any, name: str) -> tuple[str, ...]:
+    """Joint names given in code (internal)."""
+    if isinstance(value, str):
+        value = value.split()
+    try:
+        names = tuple(value)
+    except TypeError:
+        names = None
+    if not names or not all(isinstance(n, str) for n in names):
+        raise InvalidInputError(
+            f"{name} must be a non-empty list of joint names, got {value!r}",
+            name=name,
+            expected="joint names",
+            received=value,
+        )
+    return names
+
+
 def read_robot(
     path: str | os.PathLike[str],
     *,
@@ -74,21 +152,69 @@ def read_robot(
     gravity: Sequence[float] | None = None,
     torque_limits: Any = None,
     independent: Sequence[str] | None = None,
+    closures: Iterable[LoopClosure] | None = None,
+    actuated: Sequence[str] | None = None,
+    include_roots: Iterable[str | os.PathLike[str]] | None = None,
+    allow_nonphysical: bool = False,
     **robot_options: Any,
 ) -> Robot:
     """Read a URDF or MJCF file into a robot (arguments as :func:`pcontrol.load_robot`).
 
     Raises:
-        RobotDescriptionError: Missing file, malformed XML, malformed specification.
+        RobotDescriptionError: Missing file, malformed XML, malformed specification,
+            non-physical inertials (with path and line).
         UnknownNameError: Unknown variant, joint or frame (lists the valid).
         LoopClosureError: Loops that cannot be closed.
+        InvalidInputError: Malformed arguments.
     """
-    path = Path(path)
+    try:
+        path = Path(path)
+    except TypeError:
+        raise InvalidInputError(
+            f"a robot description path must be a string or a path, got {type(path).__name__}",
+            name="path",
+            expected="str or os.PathLike",
+            received=type(path).__name__,
+        ) from None
     fmt = description_format(path, format)
-    if not path.is_file():
-        raise RobotDescriptionError(f"robot description file not found: {path}", path=str(path))
-    spec = read_urdf(path) if fmt == "urdf" else read_mjcf(path)
+    check_file(path)
+    roots = resolve_roots(include_roots)
+    in_code = closures is not None or actuated is not None
+    if fmt == "urdf":
+        spec = read_urdf(
+            path,
+            include_roots=roots,
+            allow_nonphysical=allow_nonphysical,
+            require_chain=not in_code,
+        )
+    else:
+        spec = read_mjcf(
+            path,
+            include_roots=roots,
+            allow_nonphysical=allow_nonphysical,
+            require_closures=not in_code,
+        )
+    lines = spec.pop("lines")
+    if in_code:
+        if spec["closures"] or spec["actuated_joints"]:
+            raise RobotDescriptionError(
+                f"{path} describes its own loops and actuators; closures= and actuated= are "
+                "for a plain description (a URDF without pcontrol:closed_chain, an MJCF "
+                "without <connect> and <motor>)",
+                path=str(path),
+            )
+        if closures is None or actuated is None:
+            raise InvalidInputError(
+                "a plain description needs both closures= and actuated=",
+                name="closures" if closures is None else "actuated",
+                expected="both closures and actuated",
+                received=None,
+            )
+        spec["closures"] = _closures(closures)
+        spec["actuated_joints"] = _names(actuated, "actuated")
+        spec.pop("torque_limits", None)  # the model's efforts unless given
     variants = spec.pop("variant_table")
+    from_file = {key for key in ("gravity", "torque_limits", "home", "reference") if key in spec}
     if variant is not None:
         if variant not in variants:
             raise UnknownNameError("variant", variant, variants, where=str(path))
@@ -99,12 +225,84 @@ def read_robot(
             spec["torque_limits"] = changes["effort"]
     if gravity is not None:
         spec["gravity"] = gravity
+        from_file.discard("gravity")
     if torque_limits is not None:
         spec["torque_limits"] = torque_limits
+        from_file.discard("torque_limits")
     if independent is not None:
-        spec["independent_joints"] = tuple(independent)
+        spec["independent_joints"] = _names(independent, "independent")
+    for key in robot_options:
+        from_file.discard(key)
     spec.update(robot_options)
     model = spec.pop("model")
-    closures = spec.pop("closures")
-    actuated = spec.pop("actuated_joints")
-    return Robot(model, closures, actuated, **spec)
+    loops = spec.pop("closures")
+    actuated_joints = spec.pop("actuated_joints")
+    chosen = None
+    if spec.get("home") is None:
+        spec.pop("home", None)
+        chosen = default_home(model, loops, spec.get("independent_joints"), str(path))
+        spec["home"] = chosen.q
+    try:
+        robot = Robot(model, loops, actuated_joints, **spec)
+    except TypeError as exc:  # an unknown option
+        raise InvalidInputError(
+            f"load_robot: {exc}; valid robot options: independent_joints, torque_limits, "
+            "armature, home, gravity, name, singularity, source, variants, reference",
+            name="robot_options",
+            expected="options of pcontrol.Robot",
+            received=sorted(robot_options),
+        ) from None
+    except PControlError as exc:
+        raise _located(exc, path, lines, from_file) from None
+    if not allow_nonphysical:
+        _check_inertia(robot, path)
+    if chosen is not None:
+        warnings.warn(
+            AssemblyModeWarning(assembly_mode_text(robot, chosen, str(path))), stacklevel=3
+        )
+    return robot
+
+
+def _located(
+    exc: PControlError, path: Path, lines: dict[str, Any], from_file: set[str]
+) -> PControlError:
+    """An error of :class:`Robot` about the file's specification, with its line (internal)."""
+    context = exc.context
+    line = None
+    if "closure" in context:
+        line = lines["loops"].get(context["closure"])
+    elif "residual" in context:  # the loops cannot close near the home guess
+        line = lines.get("home") if "home" in from_file else None
+    elif "n_a" in context or "rank" in context:
+        line = lines.get("actuators") or lines.get("chain")
+    elif "independent" in context or str(context.get("name", "")).startswith("independent"):
+        line = lines.get("independent")
+    elif str(context.get("name", "")).startswith("reference") and "reference" in from_file:
+        line = lines.get("reference")
+    elif context.get("name") == "gravity" and "gravity" in from_file:
+        line = lines.get("gravity")
+    if str(path) in exc.message and line is None:
+        return exc
+    where = f"{path}:{line}" if line else str(path)
+    return exc.relocate(where, path=str(path), line=line)
+
+
+def _check_inertia(robot: Robot, path: Path) -> None:
+    """Refuse a robot whose reduced mass matrix is not positive definite at home (internal).
+
+    M_bar = J^T M J: with every moving body massless and no armature (all-zero masses),
+    some motion of the closed chain has no inertia and its forward dynamics is undefined.
+    """
+    state = robot.state(robot.home)
+    m_bar = np.asarray(state.M_bar)
+    eig = np.linalg.eigvalsh(0.5 * (m_bar + m_bar.T))
+    scale = max(1e-300, float(np.abs(eig).max(initial=0.0)))
+    if not np.all(np.isfinite(eig)) or eig.min() <= 1e-12 * scale:
+        raise RobotDescriptionError(
+            f"{path}: the reduced mass matrix M_bar of {robot.name!r} at its home pose is not "
+            f"positive definite (eigenvalues {np.array2string(eig, precision=3)}): some motion "
+            "of the closed chain has no inertia; give its links masses (or the joints "
+            "armature), or pass allow_nonphysical=True",
+            path=str(path),
+            eigenvalues=eig,
+        )

@@ -11,11 +11,13 @@ Imports: :mod:`pcontrol.errors`, :mod:`pcontrol.model`.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import RobotDescriptionError, UnknownNameError
+from ..errors import InvalidInputError, RobotDescriptionError, UnknownNameError
+from ..model.closures import LoopClosure
+from ..model.includes import include_roots as include_roots_of
 from ..model.loading import (
     MJCF_SUFFIXES,
     URDF_SUFFIXES,
@@ -25,6 +27,7 @@ from ..model.loading import (
 )
 from ..model.robot import Robot
 from ..model.urdf import composed_urdf_text
+from ..model.xmltools import check_file
 
 __all__ = ["bundled_robots", "composed_urdf", "load_robot", "resolve", "robot_directory"]
 
@@ -57,11 +60,23 @@ def resolve(name_or_path: str | os.PathLike[str], fmt: str | None = None) -> tup
 
     Raises:
         UnknownNameError: An unknown bundled name, or a format that robot does not ship in.
-        RobotDescriptionError: A path that is not a file, or whose format cannot be told.
-        InvalidInputError: An unknown format.
+        RobotDescriptionError: A path that is not a readable file (not found, a directory,
+            a name too long...), or whose format cannot be told.
+        InvalidInputError: An unknown format, or a name that is not a string or a path.
     """
     check_format(fmt)
-    text = os.fspath(name_or_path)
+    try:
+        text = os.fspath(name_or_path)
+    except TypeError:
+        text = None
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidInputError(
+            "load_robot needs a bundled robot's name or a path to a URDF or MJCF file, got "
+            f"{name_or_path!r}",
+            name="name_or_path",
+            expected="str or os.PathLike",
+            received=type(name_or_path).__name__ if text is None else text,
+        )
     bundled = bundled_robots()
     if text in bundled:
         formats = bundled[text]
@@ -73,12 +88,12 @@ def resolve(name_or_path: str | os.PathLike[str], fmt: str | None = None) -> tup
     looks_like_path = path.suffix != "" or os.sep in text or (os.altsep or "/") in text
     if not looks_like_path:
         raise UnknownNameError("robot", text, bundled, where="bundled robots")
-    if not path.is_file():
-        raise RobotDescriptionError(
-            f"robot description file not found: {path} (bundled robots: "
-            f"{', '.join(bundled) or 'none'})",
-            path=str(path),
-        )
+    try:
+        check_file(path)
+    except RobotDescriptionError as exc:
+        if exc.reason == "not found":
+            exc.relocate(suffix=f" (bundled robots: {', '.join(bundled) or 'none'})")
+        raise
     return path, description_format(path, fmt)
 
 
@@ -90,9 +105,17 @@ def load_robot(
     gravity: Sequence[float] | None = None,
     torque_limits: Any = None,
     independent: Sequence[str] | None = None,
+    closures: Iterable[LoopClosure] | None = None,
+    actuated: Sequence[str] | None = None,
+    include_roots: Iterable[str | os.PathLike[str]] | None = None,
+    allow_nonphysical: bool = False,
     **robot_options: Any,
 ) -> Robot:
     """Load a closed-chain robot: a bundled name or a path to a URDF or MJCF file.
+
+    The file is checked before anything else reads it: every number urdfdom, Pinocchio or
+    pcontrol reads must be finite, of the right count and within its range, the structure
+    sound, every inertial physical, every included file contained (README, "Errors").
 
     Args:
         name_or_path: A bundled robot's name (``pcontrol robots`` lists them, e.g.
@@ -106,15 +129,33 @@ def load_robot(
         torque_limits: Actuator limits overriding the description: a scalar or (n_a,)
             effort, or ``(lower, upper)`` arrays [N m or N].
         independent: Independent coordinates overriding the description (joint names).
-        **robot_options: Passed to :class:`pcontrol.Robot` (e.g. ``singularity``).
+        closures: For a plain description (a URDF without ``pcontrol:closed_chain``, an
+            MJCF without ``<connect>``): its loop closures
+            (:class:`pcontrol.LoopClosure`, or mappings of their fields).
+        actuated: With ``closures``: the actuated joints (their limits: ``torque_limits``,
+            default the file's ``<limit effort>``; their rotor inertia: ``armature=``).
+        include_roots: Folders (besides the including file's own, and a named package's)
+            that included files may resolve into; without them, absolute paths and ``..``
+            leaving those folders are refused.
+        allow_nonphysical: Load inertials that are not physically consistent (negative or
+            zero masses, inertias not positive semi-definite or breaking the triangle
+            inequality) and a reduced mass matrix that is not positive definite. Off by
+            default; non-finite numbers are always refused.
+        **robot_options: Passed to :class:`pcontrol.Robot` (e.g. ``home``, ``armature``,
+            ``singularity``).
 
     Returns:
-        The robot, with its home pose assembled.
+        The robot, with its home pose assembled. Without a home pose (neither in the file
+        nor ``home=``), pcontrol finds an assembly and warns with an
+        :class:`~pcontrol.errors.AssemblyModeWarning` saying which mode it chose.
 
     Raises:
         UnknownNameError: Unknown bundled robot, variant, joint or frame (lists the valid).
-        RobotDescriptionError: Missing file, malformed XML, malformed specification.
+        RobotDescriptionError: Missing file, malformed XML, malformed specification,
+            non-physical inertials, an include outside the allowed folders (with ``path``
+            and ``line``).
         LoopClosureError: Loops that cannot be closed.
+        InvalidInputError: Malformed arguments.
     """
     path, fmt = resolve(name_or_path, format)
     return read_robot(
@@ -124,11 +165,19 @@ def load_robot(
         gravity=gravity,
         torque_limits=torque_limits,
         independent=independent,
+        closures=closures,
+        actuated=actuated,
+        include_roots=include_roots,
+        allow_nonphysical=allow_nonphysical,
         **robot_options,
     )
 
 
-def composed_urdf(name_or_path: str | os.PathLike[str]) -> str:
+def composed_urdf(
+    name_or_path: str | os.PathLike[str],
+    *,
+    include_roots: Iterable[str | os.PathLike[str]] | None = None,
+) -> str:
     """The URDF text of a description with its ``pcontrol:include`` elements resolved.
 
     A plain URDF of the whole tree (the included links and joints prefixed, the mount
@@ -138,10 +187,11 @@ def composed_urdf(name_or_path: str | os.PathLike[str]) -> str:
 
     Args:
         name_or_path: A bundled robot's name or a path to a URDF file.
+        include_roots: As for :func:`load_robot`.
 
     Raises:
         RobotDescriptionError: As :func:`load_robot` for a missing or malformed file or
             include.
     """
     path, _ = resolve(name_or_path, "urdf")
-    return composed_urdf_text(path)
+    return composed_urdf_text(path, include_roots=include_roots_of(include_roots))
