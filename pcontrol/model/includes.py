@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from ..errors import InvalidInputError, RobotDescriptionError, UnknownNameError
+from ..errors import InvalidInputError, RobotDescriptionError
 from .urdf_checks import check_inertials, check_numbers, check_structure
 from .xmltools import Source, check_file, optional_numbers, parse_xml, required
 
@@ -236,7 +236,7 @@ def _urdf_include_path(el: etree._Element, source: Source, roots: Sequence[Path]
     elif package == "example-robot-data":
         base = example_robot_data_directory()
     else:
-        raise UnknownNameError("package", package, INCLUDE_PACKAGES, where=source.at(el))
+        raise source.unknown(el, "package", package, INCLUDE_PACKAGES)
     return _contained(file, base, roots, source, el)
 
 
@@ -285,7 +285,9 @@ def apply_includes(
         links = {x.get("name") for x in root.iter("link")}
         joints = {x.get("name") for x in root.iter("joint") if x.getparent() is root}
         if parent not in links:
-            raise UnknownNameError("link", parent, sorted(links), where=f"{where} (include parent)")
+            raise source.unknown(el, "link", parent, sorted(links)).relocate(
+                suffix=" (the include's parent)"
+            )
         inc_links = [x.get("name") for x in included.findall("link")]
         children = {x.find("child").get("link") for x in included.findall("joint")}
         base_link = next(name for name in inc_links if name not in children)

@@ -31,6 +31,7 @@ def _one_body_model() -> pin.Model:
 
 
 _MODEL = _one_body_model()
+_TINY_MASS = 1e-6
 
 
 def link_problems(mass: float, inertia: np.ndarray) -> list[str]:
@@ -51,10 +52,15 @@ def link_problems(mass: float, inertia: np.ndarray) -> list[str]:
         if np.any(inertia != 0.0):
             return ["zero mass with a nonzero rotational inertia (a massless frame link has none)"]
         return []
-    # scale-free: the consistency of (m, I) is that of (1, I / m)
-    model = pin.Model(_MODEL)
-    model.inertias[1] = pin.Inertia(1.0, np.zeros(3), inertia / mass)
-    problems = physical_consistency(model, model_parameters(model))
+    # the centre of mass at the joint origin, p = [m, m c, I_xx, I_xy, I_yy, I_xz, I_yz,
+    # I_zz, armature]. The consistency of (m, I) is that of (1, I / m): tiny masses, which
+    # physical_consistency's absolute tolerance would take for zero, are checked per unit mass
+    scale = mass if mass < _TINY_MASS else 1.0
+    m, i = mass / scale, inertia / scale
+    p = np.array([m, 0.0, 0.0, 0.0, i[0, 0], i[0, 1], i[1, 1], i[0, 2], i[1, 2], i[2, 2], 0.0])
+    problems = physical_consistency(_MODEL, p)
+    if scale != 1.0:
+        problems = [f"{p} (per unit mass)" for p in problems]
     return [p.split(": ", 1)[1] if p.startswith("body: ") else p for p in problems]
 
 

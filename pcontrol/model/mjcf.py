@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import RobotDescriptionError, UnknownNameError
+from ..errors import RobotDescriptionError
 from .closures import LoopClosure
 from .includes import Provenance, expand_mjcf_includes
 from .inertia_checks import model_problems
@@ -82,8 +82,14 @@ def read_mjcf(
     )
     of = provenance.source_of
     _check_custom(root, of)
-    model, _points = _build_model(root, provenance, allow_nonphysical)
     connects = root.findall("equality/connect")
+    bodies = [b.get("name") for b in root.iter("body") if b.get("name")]
+    for el in connects:
+        for attribute in ("body1", "body2"):
+            body = el.get(attribute)
+            if body is not None and body not in bodies:
+                raise of(el).unknown(el, "body", body, bodies)
+    model, _points = _build_model(root, provenance, allow_nonphysical)
     if not connects and require_closures:
         raise RobotDescriptionError(
             f"{path}: no <equality><connect> element: pcontrol needs the loop closures "
@@ -99,7 +105,7 @@ def read_mjcf(
         src = of(el)
         joint = required(el, "joint", src)
         if not model.existJointName(joint):
-            raise UnknownNameError("joint", joint, list(model.names)[1:], where=src.at(el))
+            raise src.unknown(el, "joint", joint, list(model.names)[1:])
         if joint in actuated:
             raise src.error(el, f"joint {joint!r} has two motors", joint=joint)
         actuated.append(joint)
@@ -147,9 +153,7 @@ def read_mjcf(
             joints = required(el, "data", of(el)).split()
             for joint in joints:
                 if not model.existJointName(joint):
-                    raise UnknownNameError(
-                        "joint", joint, list(model.names)[1:], where=of(el).at(el)
-                    )
+                    raise of(el).unknown(el, "joint", joint, list(model.names)[1:])
             spec["independent_joints"] = tuple(joints)
             spec["lines"]["independent"] = el.sourceline
         elif name in CUSTOM_NAMES[1:] and el.tag == "numeric":
@@ -214,9 +218,13 @@ def _build_model(root: etree._Element, provenance: Provenance, allow_nonphysical
         if failure is not None or messages:
             detail = "; ".join([*messages, *([failure] if failure else [])])
             detail = provenance.redact(detail.replace(str(copy), str(source.path)), root)
-            raise RobotDescriptionError(
-                f"{source.path}: Pinocchio cannot read this MJCF file: {detail}",
-                path=str(source.path),
+            key = root.find("keyframe/key[@qpos]") if "eyframe" in detail else None
+            src = source if key is None else provenance.source_of(key)
+            raise src.error(
+                key,
+                f"Pinocchio cannot read this MJCF file: {detail}"
+                + (" (<key qpos> needs one number per position coordinate)" if key is not None else ""),
+                native=tuple(messages),
             )
     problems = model_problems(model, physical=not allow_nonphysical)
     if problems:
@@ -249,9 +257,7 @@ def _mjcf_closures(
         ids = []
         for body in (body1, body2):
             if not model.existFrame(body):
-                raise UnknownNameError(
-                    "body", body, [f.name for f in model.frames], where=src.at(el)
-                )
+                raise src.unknown(el, "body", body, [f.name for f in model.frames])
             ids.append(model.frames[model.getFrameId(body)].parentJoint)
         anchor = numbers(el, "anchor", src, 3) if el.get("anchor") else np.zeros(3)
         match = next(

@@ -31,8 +31,10 @@ from ..errors import RobotDescriptionError
 from .inertia_checks import link_problems
 from .xmltools import MAX_INERTIA, Source, numbers
 
-__all__ = ["UNSUPPORTED", "check_mjcf"]
+__all__ = ["JOINT_TYPES", "UNSUPPORTED", "check_mjcf"]
 
+JOINT_TYPES = ("hinge", "slide", "ball", "free")
+"""MJCF joint types."""
 _ANY = {"magnitude": None}
 _NONNEGATIVE = {"minimum": 0.0}
 _ORIENTATIONS = ("quat", "euler", "axisangle", "xyaxes", "zaxis")
@@ -171,6 +173,15 @@ def check_mjcf(root: etree._Element, source: Source, *, allow_nonphysical: bool 
                 except RobotDescriptionError as exc:
                     negative = el.tag in ("inertial", "geom") and "must be >=" in exc.message
                     raise exc.relocate(suffix=_NEGATIVE_NOTE if negative else None) from None
+        if el.tag == "joint" and el.get("type", "hinge") not in JOINT_TYPES:
+            raise source.error(
+                el,
+                f"<joint> type{source.show(el.get('type'))} is not one of "
+                f"{', '.join(JOINT_TYPES)}",
+                element="joint",
+                attribute="type",
+                valid=JOINT_TYPES,
+            )
         given = [a for a in _ORIENTATIONS if el.get(a) is not None and a in rules]
         if len(given) > 1:
             raise source.error(
@@ -200,7 +211,7 @@ def _check_inertial(inertial: etree._Element, source: Source, allow_nonphysical:
     if (full is None) == (diag is None):
         raise source.error(
             inertial,
-            f"<inertial> of body{source.show(body)} needs exactly one of diaginertia and "
+            f"<inertial> of body{source.name(body)} needs exactly one of diaginertia and "
             "fullinertia",
             element="inertial",
         )
@@ -217,7 +228,7 @@ def _check_inertial(inertial: etree._Element, source: Source, allow_nonphysical:
         detail = "; ".join(problems) if source.quote else "not physically consistent"
         raise source.error(
             inertial,
-            f"body{source.show(body)} has a non-physical inertial: {detail} (pass "
+            f"body{source.name(body)} has a non-physical inertial: {detail} (pass "
             "allow_nonphysical=True to load it anyway)",
             element="inertial",
             body=body if source.quote else None,

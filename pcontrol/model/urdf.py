@@ -88,6 +88,7 @@ Imports: pinocchio, lxml, numpy, :mod:`pcontrol.errors` and the model modules
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -96,7 +97,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import PControlError, RobotDescriptionError, UnknownNameError
+from ..errors import PControlError, RobotDescriptionError
 from .closures import LoopClosure
 from .includes import Provenance, apply_includes
 from .inertia_checks import model_problems
@@ -132,6 +133,7 @@ SPEC_ATTRIBUTES: dict[str, tuple[str, ...]] = {
 _HOME_JOINT = ("name", "position")
 _SINGLE = ("independent", "gravity", "home", "reference")
 _ANY = {"magnitude": None}
+_NAMED = re.compile(r"\b(Link|link|Joint|joint) \[([^\]]+)\]")
 
 
 def _closed_chain_element(
@@ -233,13 +235,14 @@ def _build_model(root: etree._Element, provenance: Provenance, allow_nonphysical
             failure = None
         except (RuntimeError, ValueError) as exc:
             model, failure = None, str(exc)
-    messages = [provenance.redact(m, root) for m in native_messages(err.text)]
+    raw = native_messages(err.text)
+    messages = [provenance.redact(m, root) for m in raw]
     if failure is not None or messages:
         detail = "; ".join(messages) or failure
-        raise RobotDescriptionError(
-            f"{source.path}: urdfdom/Pinocchio cannot read this URDF: {detail}",
-            path=str(source.path),
-            native=tuple(messages),
+        el = _named_element(root, "\n".join(raw))
+        src = provenance.source_of(el) if el is not None else source
+        raise src.error(
+            el, f"urdfdom/Pinocchio cannot read this URDF: {detail}", native=tuple(messages)
         )
     problems = model_problems(model, physical=not allow_nonphysical)
     if problems:
@@ -253,6 +256,15 @@ def _build_model(root: etree._Element, provenance: Provenance, allow_nonphysical
             problems=tuple(problems) if src.quote else (),
         )
     return model
+
+
+def _named_element(root: etree._Element, text: str) -> etree._Element | None:
+    """The link or joint urdfdom's messages name (``Link [x]``, ``joint [y]``) (internal)."""
+    for kind, name in _NAMED.findall(text):
+        for el in root.findall(kind.lower()):
+            if el.get("name") == name:
+                return el
+    return None
 
 
 def _plain_text(root: etree._Element, provenance: Provenance) -> str:
@@ -305,7 +317,7 @@ def read_urdf(
 def _joint(el: etree._Element, attribute: str, model: pin.Model, source: Source) -> str:
     joint = required(el, attribute, source)
     if not model.existJointName(joint):
-        raise UnknownNameError("joint", joint, list(model.names)[1:], where=source.at(el))
+        raise source.unknown(el, "joint", joint, list(model.names)[1:])
     return joint
 
 
@@ -326,7 +338,7 @@ def _read_spec(
         frame_names = (required(el, "frame1", source), required(el, "frame2", source))
         for frame in frame_names:
             if not model.existFrame(frame):
-                raise UnknownNameError("frame", frame, frames, where=source.at(el))
+                raise source.unknown(el, "frame", frame, frames)
         try:
             closures.append(
                 LoopClosure(
@@ -381,9 +393,7 @@ def _read_spec(
         joints = required(independent, "joints", source).split()
         for joint in joints:
             if not model.existJointName(joint):
-                raise UnknownNameError(
-                    "joint", joint, list(model.names)[1:], where=source.at(independent)
-                )
+                raise source.unknown(independent, "joint", joint, list(model.names)[1:])
         spec["independent_joints"] = tuple(joints)
     gravity = chain.find(f"{_NS}gravity")
     if gravity is not None:

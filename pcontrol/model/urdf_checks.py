@@ -125,7 +125,7 @@ def check_numbers(root: etree._Element, source: Source) -> None:
 
 
 def _joint_name(el: etree._Element, source: Source) -> str:
-    return f" {el.get('name')!r}" if source.quote and el.get("name") else ""
+    return source.name(el.get("name"))
 
 
 def check_structure(root: etree._Element, source_of: Callable[[etree._Element], Source]) -> None:
@@ -149,7 +149,7 @@ def check_structure(root: etree._Element, source_of: Callable[[etree._Element], 
         if link in links:
             raise src.error(
                 el,
-                f"link{src.show(link)} is defined twice (first at "
+                f"link{src.name(link)} is defined twice (first at "
                 f"{source_of(links[link]).at(links[link])}); link names must be unique",
                 element="link",
             )
@@ -182,7 +182,7 @@ def check_structure(root: etree._Element, source_of: Callable[[etree._Element], 
         if kind not in JOINT_TYPES:
             raise src.error(
                 el,
-                f"joint{shown} has an unknown type{src.show(kind)}; valid types: "
+                f"joint{shown} has an unknown type{src.name(kind)}; valid types: "
                 f"{', '.join(JOINT_TYPES)}",
                 element="joint",
                 attribute="type",
@@ -206,7 +206,7 @@ def check_structure(root: etree._Element, source_of: Callable[[etree._Element], 
             if target not in links:
                 raise src.error(
                     found[0],
-                    f"joint{shown}: its {end} link{src.show(target)} is not defined "
+                    f"joint{shown}: its {end} link{src.name(target)} is not defined "
                     "(no <link> of that name)",
                     element=end,
                 )
@@ -214,7 +214,7 @@ def check_structure(root: etree._Element, source_of: Callable[[etree._Element], 
         if ends["child"] in parent_of:
             raise src.error(
                 el,
-                f"joint{shown}: its child link{src.show(ends['child'])} already has a parent "
+                f"joint{shown}: its child link{src.name(ends['child'])} already has a parent "
                 "joint; in a URDF tree every link has at most one (close loops with "
                 "pcontrol:loop instead)",
                 element="child",
@@ -240,7 +240,7 @@ def check_structure(root: etree._Element, source_of: Callable[[etree._Element], 
             if current in seen:
                 el = links[link]
                 src = source_of(el)
-                raise src.error(el, f"link{src.show(link)} is on a cycle of joints")
+                raise src.error(el, f"link{src.name(link)} is on a cycle of joints")
             seen.add(current)
 
 
@@ -279,8 +279,8 @@ def check_inertials(root: etree._Element, source: Source) -> None:
             if problems:
                 detail = "; ".join(problems) if source.quote else _GENERIC_PROBLEM
                 raise source.error(
-                    inertial,
-                    f"link{source.show(link.get('name'))} has a non-physical inertial: "
+                    mass_el if problems[0].startswith(("mass", "zero mass")) else inertia_el,
+                    f"link{source.name(link.get('name'))} has a non-physical inertial: "
                     f"{detail} (pass allow_nonphysical=True to load it anyway)",
                     element="inertial",
                     link=link.get("name") if source.quote else None,

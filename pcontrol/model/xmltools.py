@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from ..errors import RobotDescriptionError
+from ..errors import RobotDescriptionError, UnknownNameError
 
 __all__ = [
     "MAX_INERTIA",
@@ -74,8 +74,19 @@ class Source:
         return f"{where} (included at {self.included_from})" if self.included_from else where
 
     def show(self, value: object) -> str:
-        """``=<repr>`` of a value when this source may be quoted, else nothing."""
+        """``=<repr>`` of an attribute's value when this source may be quoted, else nothing."""
         return f"={value!r}" if self.quote else ""
+
+    def name(self, value: object) -> str:
+        """`` <repr>`` of a name when this source may be quoted, else nothing."""
+        return f" {value!r}" if self.quote and value is not None else ""
+
+    def unknown(
+        self, el: etree._Element | None, kind: str, name: str, valid: Iterable[str]
+    ) -> UnknownNameError:
+        """An :class:`UnknownNameError` at an element (with ``path`` and ``line``)."""
+        error = UnknownNameError(kind, name, valid, where=self.at(el))
+        return error.relocate(path=str(self.path), line=el.sourceline if el is not None else None)
 
     def error(
         self, el: etree._Element | None, text: str, /, **context: object
