@@ -44,8 +44,10 @@ from .distribution import (
 )
 from .errors import (
     AssemblyError,
+    AssemblyModeWarning,
     InvalidInputError,
     LoopClosureError,
+    OutputError,
     PControlError,
     RobotDescriptionError,
     SingularConfigurationError,
@@ -81,6 +83,7 @@ __version__ = "0.1.0"
 __all__ = [
     "AdaptiveHybridController",
     "AssemblyError",
+    "AssemblyModeWarning",
     "AssemblyResult",
     "CompatibilityResult",
     "ComputedTorqueController",
@@ -100,6 +103,7 @@ __all__ = [
     "LoopClosureError",
     "Lyapunov",
     "MinimumNorm",
+    "OutputError",
     "PControlError",
     "PinocchioConstraintSolver",
     "Polynomial",

@@ -223,7 +223,11 @@ def _build_model(root: etree._Element, provenance: Provenance, allow_nonphysical
             raise src.error(
                 key,
                 f"Pinocchio cannot read this MJCF file: {detail}"
-                + (" (<key qpos> needs one number per position coordinate)" if key is not None else ""),
+                + (
+                    " (<key qpos> needs one number per position coordinate)"
+                    if key is not None
+                    else ""
+                ),
                 native=tuple(messages),
             )
     problems = model_problems(model, physical=not allow_nonphysical)

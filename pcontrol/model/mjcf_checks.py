@@ -176,8 +176,7 @@ def check_mjcf(root: etree._Element, source: Source, *, allow_nonphysical: bool 
         if el.tag == "joint" and el.get("type", "hinge") not in JOINT_TYPES:
             raise source.error(
                 el,
-                f"<joint> type{source.show(el.get('type'))} is not one of "
-                f"{', '.join(JOINT_TYPES)}",
+                f"<joint> type{source.show(el.get('type'))} is not one of {', '.join(JOINT_TYPES)}",
                 element="joint",
                 attribute="type",
                 valid=JOINT_TYPES,

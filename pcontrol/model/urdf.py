@@ -97,7 +97,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import PControlError, RobotDescriptionError
+from ..errors import PControlError
 from .closures import LoopClosure
 from .includes import Provenance, apply_includes
 from .inertia_checks import model_problems

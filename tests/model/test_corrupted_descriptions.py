@@ -14,11 +14,10 @@ import warnings
 from pathlib import Path
 
 import pytest
+from corrupted_descriptions import catalogue
 
 import pcontrol
 from pcontrol import PControlError
-
-from corrupted_descriptions import catalogue
 
 CASES = catalogue()
 RAISING = [c for c in CASES if not c.accept]

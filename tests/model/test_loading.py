@@ -190,3 +190,144 @@ def test_mjcf_errors(tmp_path):
     path = write(tmp_path, text.replace('joint="theta3" gear', 'joint="theta9" gear'), "r.xml")
     with pytest.raises(UnknownNameError, match="theta9"):
         load_robot(path)
+
+
+# ------------------------------------------------------------------ a plain URDF, closures in code
+FIVE_BAR = robot_directory() / "five_bar.urdf"
+
+
+def _plain(tmp_path, source=FIVE_BAR):
+    text = source.read_text()
+    start = text.index("<pcontrol:closed_chain>")
+    end = text.index("</pcontrol:closed_chain>") + len("</pcontrol:closed_chain>")
+    return write(tmp_path, text[:start] + text[end:], "plain.urdf")
+
+
+def test_a_plain_urdf_with_closures_in_code_is_the_bundled_robot(tmp_path):
+    """The five-bar without its pcontrol:closed_chain, the same loops given in one call."""
+    bundled = load_robot("five_bar")
+    robot = load_robot(
+        _plain(tmp_path),
+        closures=[pcontrol.LoopClosure("loop12", "tip1", "tip2", rows=("x", "y"))],
+        actuated=["theta1", "theta2"],
+        independent=["theta1", "theta2"],
+        home=dict(zip(bundled.joint_names, bundled.home, strict=True)),
+        torque_limits=1.0,
+        armature=[0.002, 0.002],
+    )
+    assert (robot.n, robot.k, robot.m, robot.n_a) == (bundled.n, bundled.k, bundled.m, bundled.n_a)
+    assert robot.independent_joints == bundled.independent_joints
+    assert np.abs(robot.home - bundled.home).max() < 1e-14
+    assert np.array_equal(robot.parameters, bundled.parameters)  # armature included
+    assert np.array_equal(robot.torque_upper, bundled.torque_upper)
+    theta = bundled.home[bundled.qidx_i] + [0.05, -0.1]
+    a = robot.reduced_state(theta, [0.3, -0.4])
+    b = bundled.reduced_state(theta, [0.3, -0.4])
+    for name in ("A", "J", "J_dot", "M_bar", "C_bar", "N_bar"):
+        assert np.abs(getattr(a, name) - getattr(b, name)).max() < 1e-12, name
+
+
+def test_without_a_home_pose_pcontrol_says_which_assembly_mode_it_chose(tmp_path):
+    closures = [{"name": "loop12", "frame1": "tip1", "frame2": "tip2"}]  # mappings work too
+    with pytest.warns(pcontrol.AssemblyModeWarning) as record:
+        robot = load_robot(_plain(tmp_path), closures=closures, actuated=["theta1", "theta2"])
+    message = str(record[0].message)
+    assert "no home pose given" in message
+    assert "closure residual" in message
+    assert "home=" in message  # how to choose another
+    residual = float(np.abs(robot.residual(robot.home)).max())
+    assert residual < 1e-12
+    for joint, value in zip(robot.joint_names, robot.home, strict=True):
+        assert f"{joint}={value:.4f}" in message
+    for joint in ("phi1", "phi2"):  # the dependent joints' (elbows') signs
+        q = robot.home[robot.joint_names.index(joint)]
+        sign = "+" if (q + np.pi) % (2 * np.pi) - np.pi >= 0 else "-"
+        assert f"{joint} {sign}" in message
+
+
+def test_a_closed_chain_file_without_home_warns_too(tmp_path):
+    text = URDF.read_text()
+    start, end = text.index("<pcontrol:home>"), text.index("</pcontrol:home>") + 16
+    with pytest.warns(pcontrol.AssemblyModeWarning, match="chose an assembly mode"):
+        robot = load_robot(write(tmp_path, text[:start] + text[end:]))
+    assert np.abs(robot.residual(robot.home)).max() < 1e-12
+
+
+def test_closures_in_code_need_a_plain_file_and_both_arguments(tmp_path):
+    loop = pcontrol.LoopClosure("loop12", "tip1", "tip2")
+    with pytest.raises(RobotDescriptionError, match="describes its own loops"):
+        load_robot(FIVE_BAR, closures=[loop], actuated=["theta1", "theta2"])
+    with pytest.raises(pcontrol.InvalidInputError, match="both closures= and actuated="):
+        load_robot(_plain(tmp_path), closures=[loop])
+    with pytest.raises(pcontrol.InvalidInputError, match="LoopClosure"):
+        load_robot(_plain(tmp_path), closures=[("loop12", "tip1")], actuated=["theta1"])
+    with pytest.raises(pcontrol.InvalidInputError, match="joint names"):
+        load_robot(_plain(tmp_path), closures=[loop], actuated=[1, 2])
+    with pytest.raises(UnknownNameError, match="tip9"):
+        load_robot(
+            _plain(tmp_path),
+            closures=[pcontrol.LoopClosure("l", "tip1", "tip9")],
+            actuated=["theta1", "theta2"],
+            home=np.zeros(4),
+        )
+    with pytest.raises(RobotDescriptionError, match="closures="):  # plain, no closures given
+        load_robot(_plain(tmp_path))
+
+
+def test_loops_that_close_from_no_guess(tmp_path):
+    text = FIVE_BAR.read_text().replace('<origin xyz="0.2 0 0"', '<origin xyz="2.2 0 0"', 1)
+    path = _plain(tmp_path, write(tmp_path, text, "far.urdf"))
+    with pytest.raises(LoopClosureError, match="from none of 40 starting configurations"):
+        load_robot(
+            path,
+            closures=[pcontrol.LoopClosure("l", "tip1", "tip2")],
+            actuated=["theta1", "theta2"],
+        )
+
+
+# ------------------------------------------------------------------ options and arguments
+def test_allow_nonphysical_relaxes_only_the_physics(tmp_path):
+    path = write(tmp_path, urdf_text(**{'<mass value="0.3"/>': '<mass value="-0.3"/>'}))
+    with pytest.raises(RobotDescriptionError, match="allow_nonphysical=True"):
+        load_robot(path)
+    robot = load_robot(path, allow_nonphysical=True)
+    assert robot.model.inertias[1].mass == -0.3
+    path = write(tmp_path, urdf_text(**{'<mass value="0.3"/>': '<mass value="nan"/>'}))
+    with pytest.raises(RobotDescriptionError, match="not finite"):
+        load_robot(path, allow_nonphysical=True)
+
+
+def test_include_roots_must_be_folders(tmp_path):
+    with pytest.raises(pcontrol.InvalidInputError, match="include_roots"):
+        load_robot("redundant_2dof", include_roots=[tmp_path / "nope"])
+    assert load_robot("redundant_2dof", include_roots=str(tmp_path)).n == 6
+
+
+def test_bad_arguments_are_invalid_input(tmp_path):
+    for value in (None, 123, "", 1.5):
+        with pytest.raises(pcontrol.InvalidInputError, match="name or a path"):
+            load_robot(value)
+    with pytest.raises(pcontrol.InvalidInputError, match="valid robot options") as info:
+        load_robot("redundant_2dof", homme=[0] * 6)
+    assert info.value.received == ["homme"]
+    (tmp_path / "folder.urdf").mkdir()
+    with pytest.raises(RobotDescriptionError, match="is a directory, not a file"):
+        load_robot(tmp_path / "folder.urdf")
+    with pytest.raises(RobotDescriptionError, match="too long"):
+        load_robot(tmp_path / ("x" * 300 + ".urdf"))
+
+
+def test_urdfdom_messages_are_captured_not_printed(capfd):
+    """What C++ writes on file descriptor 2 inside the block is captured, not shown."""
+    import os
+
+    from pcontrol.model.native import captured_stderr, native_messages
+
+    with captured_stderr() as err:
+        os.write(
+            2, b"Error:   Joint [j] has no known type [x]\n         at line 566 in /a/joint.cpp\n"
+        )
+    assert native_messages(err.text) == ["Joint [j] has no known type [x]"]
+    assert capfd.readouterr().err == ""
+    os.write(2, b"after\n")
+    assert capfd.readouterr().err == "after\n"  # restored
