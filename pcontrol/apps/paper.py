@@ -1,4 +1,4 @@
-"""The paper's section 5 scenario: every controller on the seed robot, figures and metrics.
+"""The paper's section 5 scenario: every controller on a robot, figures and metrics.
 
 ``pcontrol reproduce --out DIR`` runs, on the true plant, with the controller sampled every
 10 ms and a model with 10 % error in every link's mass and inertia:
@@ -9,26 +9,40 @@
 * ``computed_torque_exact_model``: computed torque with the true model (the reference);
 
 then writes the figures, ``metrics.json`` and each run's time series (``runs/*.npz``), and
-prints the metrics as a table.
+prints the metrics as a table. The robot is the paper's by default; any bundled robot or
+description file (``--robot``) follows its own reference trajectory
+(:meth:`pcontrol.Robot.reference_trajectory`: for the seed robot, the paper's), with the
+redistributions valid for its redundancy r (``exact_bounded`` only where r <= 1). The
+results are written into a temporary folder next to ``DIR`` and moved into place
+(:mod:`pcontrol.apps.output`).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import warnings
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from ..control import AdaptiveHybridController, ComputedTorqueController, ForceLaw
+from ..errors import AssemblyModeWarning, InvalidInputError
 from ..model import perturb_parameters
 from ..robots import load_robot
 from ..simulation import SimulationResult, Simulator
-from ..trajectory import paper_trajectory
+from .output import results_folder
 
-__all__ = ["CONTROLLER_ROLES", "PaperScenario", "format_table", "reproduce", "run_scenario"]
+__all__ = [
+    "CONTROLLER_ROLES",
+    "DISTRIBUTIONS",
+    "PaperScenario",
+    "format_table",
+    "reproduce",
+    "run_scenario",
+]
 
 CONTROLLER_ROLES = (
     "adaptive_hybrid",
@@ -36,6 +50,8 @@ CONTROLLER_ROLES = (
     "computed_torque_wrong_model",
     "computed_torque_exact_model",
 )
+DISTRIBUTIONS = ("min_norm", "qp", "exact_bounded")
+"""The redistributions of the scenario (``exact_bounded`` needs r <= 1)."""
 
 
 @dataclass(frozen=True)
@@ -50,7 +66,8 @@ class PaperScenario:
         seed: ``None``: every mass and inertia +error; an integer: independent random
             factors in [1 - error, 1 + error] per body.
         distributions: Redistributions run with the adaptive law; the baselines use the
-            first one.
+            first one. ``None``: all of :data:`DISTRIBUTIONS` valid for the robot
+            (``exact_bounded`` only where r <= 1).
         qp_solver: qpsolvers solver of the ``qp`` redistribution.
         variant: Robot variant (``"vertical"``: gravity in the plane).
         torque_limit: Symmetric actuator limit [N m] overriding the robot's.
@@ -63,7 +80,7 @@ class PaperScenario:
     plant_step: float = 0.001
     parameter_error: float = 0.1
     seed: int | None = None
-    distributions: tuple[str, ...] = ("min_norm", "qp", "exact_bounded")
+    distributions: tuple[str, ...] | None = None
     qp_solver: str = "osqp"
     variant: str | None = None
     torque_limit: float | None = None
@@ -80,10 +97,39 @@ class PaperScenario:
 
     def runs(self) -> list[tuple[str, str]]:
         """(controller role, distribution) of every run, in order."""
-        first = self.distributions[0]
-        runs = [("adaptive_hybrid", d) for d in self.distributions]
-        runs += [(role, first) for role in CONTROLLER_ROLES[1:]]
+        distributions = self.distributions or DISTRIBUTIONS
+        runs = [("adaptive_hybrid", d) for d in distributions]
+        runs += [(role, distributions[0]) for role in CONTROLLER_ROLES[1:]]
         return runs
+
+    def for_robot(self, robot) -> PaperScenario:
+        """The scenario with its redistributions resolved for a robot's redundancy r.
+
+        Raises:
+            InvalidInputError: ``exact_bounded`` asked for a robot with r > 1, or an
+                unknown redistribution.
+        """
+        if self.distributions is None:
+            chosen = tuple(d for d in DISTRIBUTIONS if d != "exact_bounded" or robot.r <= 1)
+            return replace(self, distributions=chosen)
+        unknown = [d for d in self.distributions if d not in DISTRIBUTIONS]
+        if unknown or not self.distributions:
+            raise InvalidInputError(
+                f"unknown redistribution {unknown[0] if unknown else None!r}; valid: "
+                f"{', '.join(DISTRIBUTIONS)}",
+                name="distributions",
+                expected=DISTRIBUTIONS,
+                received=self.distributions,
+            )
+        if "exact_bounded" in self.distributions and robot.r > 1:
+            raise InvalidInputError(
+                f"exact_bounded handles r <= 1, and {robot.name} has r = {robot.r}; use "
+                "min_norm or qp",
+                name="distributions",
+                expected="min_norm or qp",
+                received=self.distributions,
+            )
+        return self
 
 
 def _robot(scenario: PaperScenario):
@@ -103,7 +149,7 @@ def _controller(scenario: PaperScenario, role: str, distribution: str, robot):
     }
     if distribution == "qp":
         options["distribution_options"] = {"solver": scenario.qp_solver}
-    traj = paper_trajectory()
+    traj = robot.reference_trajectory()  # the seed robot's is the paper's (section 5)
     if role in ("adaptive_hybrid", "non_adaptive"):
         return AdaptiveHybridController(
             robot,
@@ -122,7 +168,9 @@ def _controller(scenario: PaperScenario, role: str, distribution: str, robot):
 
 def _run_one(args: tuple[PaperScenario, str, str, bool]) -> SimulationResult:
     scenario, role, distribution, progress = args
-    robot = _robot(scenario)
+    with warnings.catch_warnings():  # the main process has said it once
+        warnings.simplefilter("ignore", AssemblyModeWarning)
+        robot = _robot(scenario)
     controller = _controller(scenario, role, distribution, robot)
     sim = Simulator(robot, controller, plant_step=scenario.plant_step)
     return sim.run(scenario.duration, progress=progress)
@@ -141,6 +189,7 @@ def run_scenario(
     """
     from tqdm.auto import tqdm
 
+    scenario = scenario.for_robot(_robot(scenario))  # fails here, with the real error
     runs = scenario.runs()
     jobs = min(len(runs), os.cpu_count() or 1) if jobs is None else max(1, int(jobs))
     tasks = [(scenario, role, dist, progress and jobs == 1) for role, dist in runs]
@@ -156,23 +205,74 @@ def run_scenario(
 
 
 def format_table(metrics: Sequence[dict[str, Any]]) -> str:
-    """The metrics as a plain-text table."""
+    """The metrics as a plain-text table, its columns aligned for any m and n_a."""
+
+    def join(values, scale=1.0, spec=".3g") -> str:
+        return ", ".join(f"{scale * v:{spec}}" for v in values)
+
     header = (
-        f"{'controller':<29}{'distribution':<14}{'rms e1,e2 [mrad]':>18}{'last 1 s [mrad]':>17}"
-        f"{'max e [mrad]':>14}{'peak tau [N m]':>20}{'viol.':>7}{'closure':>9}{'lambda rms':>11}"
+        "controller",
+        "distribution",
+        "rms e [mrad|mm]",
+        "last 1 s [mrad|mm]",
+        "max e [mrad|mm]",
+        "peak tau [N m|N]",
+        "viol.",
+        "closure",
+        "lambda rms",
     )
-    lines = [header, "-" * len(header)]
-    for m in metrics:
-        rms = ", ".join(f"{1e3 * e:.3g}" for e in m["rms_error_rad"])
-        last = ", ".join(f"{1e3 * e:.3g}" for e in m["rms_error_last_second_rad"])
-        peak_e = f"{1e3 * max(m['max_abs_error_rad']):.3g}"
-        peak_t = ", ".join(f"{t:.3f}" for t in m["peak_abs_torque_Nm"])
-        lines.append(
-            f"{m['controller']:<29}{m['distribution']:<14}{rms:>18}{last:>17}{peak_e:>14}"
-            f"{peak_t:>20}{m['limit_violation_Nm']:>7.2g}{m['closure_residual_max']:>9.1e}"
-            f"{m['constraint_force_rms_N']:>11.3f}"
+    rows = [
+        (
+            m["controller"],
+            m["distribution"],
+            join(m["rms_error_rad"], 1e3),
+            join(m["rms_error_last_second_rad"], 1e3),
+            f"{1e3 * max(m['max_abs_error_rad']):.3g}",
+            join(m["peak_abs_torque_Nm"], spec=".3f"),
+            f"{m['limit_violation_Nm']:.2g}",
+            f"{m['closure_residual_max']:.1e}",
+            f"{m['constraint_force_rms_N']:.3f}",
         )
+        for m in metrics
+    ]
+    widths = [max(len(row[i]) for row in [header, *rows]) for i in range(len(header))]
+
+    def line(row) -> str:
+        left = [f"{row[i]:<{widths[i]}}" for i in range(2)]
+        right = [f"{row[i]:>{widths[i]}}" for i in range(2, len(row))]
+        return "  ".join(left + right)
+
+    lines = [line(header)]
+    lines.append("-" * len(lines[0]))
+    lines += [line(row) for row in rows]
     return "\n".join(lines)
+
+
+def _figures(robot, results: list[SimulationResult], folder: Path, gif: bool) -> None:
+    """The scenario's figures (internal)."""
+    from . import plotting
+
+    main = results[0]
+    adaptive = [r for r in results if r.controller == "adaptive_hybrid"]
+    compared = [main] + [r for r in results if r.controller != "adaptive_hybrid"]
+    plotting.plot_position(
+        compared,
+        0,
+        folder / "fig3_theta1.png",
+        title="theta1: desired (dotted) and actual (Fig. 3)",
+    )
+    if robot.m > 1:
+        plotting.plot_position(
+            compared, 1, folder / "theta2.png", title="theta2: desired (dotted) and actual"
+        )
+    plotting.plot_constraint_forces(main, folder / "fig4_constraint_force.png")
+    plotting.plot_errors(results, folder / "tracking_errors.png")
+    plotting.plot_torques(adaptive, folder / "torques.png")
+    plotting.plot_parameters(main, folder / "parameter_estimates.png", names=robot.parameter_names)
+    plotting.plot_lyapunov(adaptive, folder / "lyapunov.png")
+    plotting.save_mechanism_snapshots(robot, main, folder / "mechanism.png")
+    if gif:
+        plotting.save_animation(robot, main, folder / "mechanism.gif")
 
 
 def reproduce(
@@ -182,44 +282,48 @@ def reproduce(
     jobs: int | None = None,
     progress: bool = True,
     gif: bool = False,
+    overwrite: bool = False,
+    figures: bool = True,
 ) -> dict[str, Any]:
     """Run the scenario and write figures, ``metrics.json`` and the runs into ``out``.
 
+    Everything is written into a temporary folder next to ``out`` and moved into place at
+    the end: a run that fails leaves nothing behind.
+
+    Args:
+        out: The results folder; it must not exist, or be empty, unless ``overwrite``.
+        scenario: The settings (default: the paper's).
+        jobs: Parallel processes (see :func:`run_scenario`).
+        progress: Show progress bars.
+        gif: Also write an animated GIF of the main run.
+        overwrite: Replace an existing results folder.
+        figures: Write the figures (``False``: only ``metrics.json`` and the runs).
+
     Returns:
         The content of ``metrics.json``.
-    """
-    from . import plotting
 
+    Raises:
+        OutputError: ``out`` exists (without ``overwrite``), is a file or cannot be written.
+        PControlError: The robot does not load, a redistribution does not suit it, a run
+            fails.
+    """
     scenario = scenario or PaperScenario()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    results = run_scenario(scenario, jobs=jobs, progress=progress)
-    robot = _robot(scenario)
-    for res in results:
-        res.save(out / "runs" / f"{res.controller}-{res.distribution}.npz")
-    main = results[0]
-    adaptive = [r for r in results if r.controller == "adaptive_hybrid"]
-    compared = [main] + [r for r in results if r.controller != "adaptive_hybrid"]
-    plotting.plot_position(
-        compared, 0, out / "fig3_theta1.png", title="theta1: desired (dotted) and actual (Fig. 3)"
-    )
-    plotting.plot_position(
-        compared, 1, out / "theta2.png", title="theta2: desired (dotted) and actual"
-    )
-    plotting.plot_constraint_forces(main, out / "fig4_constraint_force.png")
-    plotting.plot_errors(results, out / "tracking_errors.png")
-    plotting.plot_torques(adaptive, out / "torques.png")
-    plotting.plot_parameters(main, out / "parameter_estimates.png", names=robot.parameter_names)
-    plotting.plot_lyapunov(adaptive, out / "lyapunov.png")
-    plotting.save_mechanism_snapshots(robot, main, out / "mechanism.png")
-    if gif:
-        plotting.save_animation(robot, main, out / "mechanism.gif")
-    metrics = {
-        "scenario": {
-            k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(scenario).items()
-        },
-        "robot": robot.name,
-        "runs": [r.metrics() for r in results],
-    }
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    with results_folder(out, overwrite=overwrite) as folder:
+        robot = _robot(scenario)
+        scenario = scenario.for_robot(robot)
+        results = run_scenario(scenario, jobs=jobs, progress=progress)
+        for res in results:
+            res.save(folder / "runs" / f"{res.controller}-{res.distribution}.npz")
+        if figures:
+            with warnings.catch_warnings():  # many parameter names: a crowded legend
+                warnings.filterwarnings("ignore", "Tight layout not applied")
+                _figures(robot, results, folder, gif)
+        metrics = {
+            "scenario": {
+                k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(scenario).items()
+            },
+            "robot": robot.name,
+            "runs": [r.metrics() for r in results],
+        }
+        (folder / "metrics.json").write_text(json.dumps(metrics, indent=2))
     return metrics

@@ -1,24 +1,28 @@
-"""The outcome of a simulation: time series, metrics, saving to NPZ / CSV + JSON.
+"""The outcome of a simulation: time series, metrics, saving to NPZ / CSV + JSON and back.
 
 Imports: numpy, :mod:`pcontrol.errors` (and the simulator for type hints only).
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
-from dataclasses import dataclass, field
+import os
+import tempfile
+from dataclasses import MISSING, asdict, dataclass, field, fields, is_dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, OutputError
 
 if TYPE_CHECKING:
     from .simulator import Simulator
 
-__all__ = ["RunLog", "SimulationResult"]
+__all__ = ["RunLog", "SimulationResult", "sidecar_path"]
 
 
 @dataclass
@@ -110,57 +114,225 @@ class SimulationResult:
             "duration_s": float(self.t[-1] - self.t[0]),
         }
 
-    def _columns(self) -> dict[str, np.ndarray]:
-        cols: dict[str, np.ndarray] = {"t": self.t}
-        for name in (
-            "theta",
-            "theta_dot",
-            "theta_des",
-            "theta_dot_des",
-            "tau_a",
-            "u",
-            "gamma",
-            "multipliers",
-        ):
-            values = getattr(self, name)
-            for j in range(values.shape[1]):
-                cols[f"{name}_{j + 1}"] = values[:, j]
-        cols["closure_residual"] = self.closure_residual
-        cols["motion_residual"] = self.motion_residual
-        cols["lyapunov"] = self.lyapunov
-        cols["lyapunov_motion"] = self.lyapunov_motion
-        return cols
+    def _series(self) -> dict[str, np.ndarray]:
+        """The time series (arrays with one row per instant), in field order (internal)."""
+        n = self.t.shape[0]
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in _CONSTANTS or not isinstance(value, np.ndarray):
+                continue
+            if value.ndim >= 1 and value.shape[0] == n:
+                out[f.name] = value
+        return out
 
-    def save(self, path: str | Path) -> Path:
-        """Save as ``.npz`` (every array) or ``.csv`` (the time series), plus ``.json`` metrics.
+    def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
+        """Save the run: ``.npz`` (every array) or ``.csv`` (every time series), plus metadata.
+
+        The metadata (names, settings, the other fields, the shapes of the CSV columns, and
+        ``metrics()``) go to a JSON sidecar named after the whole file name: ``run.npz`` ->
+        ``run.npz.json``, ``data.csv`` -> ``data.csv.json``, so that it never clashes with
+        another file of the folder (e.g. a ``data.json`` of the user's). :meth:`load` reads
+        both back. Each file is written to a temporary file next to it and moved into place:
+        a failure leaves no half-written file.
+
+        Args:
+            path: The data file, ending in ``.npz`` or ``.csv`` (folders are created).
+            overwrite: Replace the data file and its sidecar if they exist; without it an
+                existing one is an error (``save`` never overwrites a file it was not asked
+                to).
 
         Returns:
-            The path written (the metrics go next to it with the suffix ``.json``).
+            The path of the data file.
+
+        Raises:
+            InvalidInputError: Another suffix.
+            OutputError: A file exists (without ``overwrite``), or the place cannot be
+                written (with the operating system's reason).
         """
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if path.suffix == ".npz":
-            arrays = {k: v for k, v in self.__dict__.items() if isinstance(v, np.ndarray)}
-            arrays["status"] = np.asarray(self.status).astype(str)
-            np.savez_compressed(path, **arrays)
-        elif path.suffix == ".csv":
-            cols = self._columns()
-            with path.open("w", newline="") as fh:
-                writer = csv.writer(fh)
-                writer.writerow([*cols, "status"])
-                status = np.asarray(self.status).astype(str)
-                for i in range(self.t.size):
-                    writer.writerow([f"{cols[c][i]:.17g}" for c in cols] + [status[i]])
-        else:
+        if path.suffix not in (".npz", ".csv"):
             raise InvalidInputError(
                 f"cannot save as {path.suffix!r}; use .npz or .csv",
                 name="path",
                 expected=(".npz", ".csv"),
                 received=path.suffix,
             )
-        meta = {"robot": self.robot, "settings": self.settings, "metrics": self.metrics()}
-        path.with_suffix(".json").write_text(json.dumps(meta, indent=2))
+        sidecar = sidecar_path(path)
+        for target in (path, sidecar):
+            if target.is_dir():
+                raise OutputError(
+                    f"cannot save the run to {target}: it is a folder",
+                    path=str(target),
+                    reason="is a folder",
+                )
+            if target.exists() and not overwrite:
+                raise OutputError(
+                    f"cannot save the run to {path}: {target} exists (pass overwrite=True to "
+                    "replace it)",
+                    path=str(target),
+                    reason="exists",
+                )
+        meta = {
+            "format": _FORMAT,
+            "version": 1,
+            "data": path.name,
+            "robot": self.robot,
+            "settings": self.settings,
+            "fields": {},
+            "metrics": self.metrics(),
+        }
+        arrays: dict[str, np.ndarray] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                arrays[f.name] = value.astype(str) if value.dtype == object else value
+            else:
+                meta["fields"][f.name] = value
+        if path.suffix == ".csv":
+            series = self._series()
+            meta["columns"] = {name: list(v.shape[1:]) for name, v in series.items()}
+            meta["constants"] = {k: v.tolist() for k, v in arrays.items() if k not in series}
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            _write_atomically(path, lambda fh: self._write_data(fh, path.suffix, arrays))
+            text = json.dumps(meta, indent=2, default=_jsonable)
+            _write_atomically(sidecar, lambda fh: fh.write(text.encode()))
+        except OSError as exc:
+            raise OutputError(
+                f"cannot save the run to {path}: {exc.strerror or exc}",
+                path=str(path),
+                reason=exc.strerror or str(exc),
+            ) from None
         return path
+
+    def _write_data(self, fh, suffix: str, arrays: dict[str, np.ndarray]) -> None:
+        if suffix == ".npz":
+            np.savez_compressed(fh, **arrays)
+            return
+        series = self._series()
+        header, columns = [], []
+        for name, values in series.items():
+            if name == "status":
+                continue
+            flat = values.reshape(values.shape[0], -1) if values.ndim > 1 else values[:, None]
+            names = (
+                [name] if values.ndim == 1 else [f"{name}_{j + 1}" for j in range(flat.shape[1])]
+            )
+            header += names
+            columns.append(flat.astype(float))
+        table = np.hstack(columns) if columns else np.zeros((self.t.size, 0))
+        status = np.asarray(self.status).astype(str)
+        text = io.StringIO()
+        writer = csv.writer(text)
+        writer.writerow([*header, "status"])
+        for i in range(self.t.size):
+            writer.writerow([f"{x:.17g}" for x in table[i]] + [status[i]])
+        fh.write(text.getvalue().encode())
+
+    @classmethod
+    def load(cls, path: str | Path) -> SimulationResult:
+        """Read back a run written by :meth:`save` (``.npz`` or ``.csv`` and its sidecar).
+
+        Fields that are not arrays come back as their JSON form (a tuple as a list).
+
+        Raises:
+            OutputError: A missing, unreadable or foreign file (not written by ``save``).
+        """
+        path = Path(path)
+        sidecar = sidecar_path(path)
+
+        def fail(reason: str) -> OutputError:
+            return OutputError(
+                f"cannot load a run from {path}: {reason}", path=str(path), reason=reason
+            )
+
+        try:
+            meta = json.loads(sidecar.read_text())
+        except FileNotFoundError:
+            raise fail(f"its metadata {sidecar.name} is missing") from None
+        except (OSError, ValueError) as exc:
+            raise fail(f"its metadata {sidecar.name} cannot be read ({exc})") from None
+        if not isinstance(meta, dict) or meta.get("format") != _FORMAT:
+            raise fail(f"{sidecar.name} was not written by SimulationResult.save")
+        try:
+            if path.suffix == ".npz":
+                with np.load(path, allow_pickle=False) as data:
+                    arrays = {k: data[k] for k in data.files}
+            elif path.suffix == ".csv":
+                arrays = cls._read_csv(path, meta)
+            else:
+                raise fail("the data file must end in .npz or .csv")
+        except OutputError:
+            raise
+        except (OSError, ValueError, KeyError) as exc:
+            raise fail(f"the data cannot be read ({exc})") from None
+        kwargs = {}
+        for f in fields(cls):
+            if f.name in arrays:
+                kwargs[f.name] = arrays[f.name]
+            elif f.name in meta["fields"]:
+                kwargs[f.name] = meta["fields"][f.name]
+            elif f.default is MISSING and f.default_factory is MISSING:
+                raise fail(f"the field {f.name!r} is missing")
+        return cls(**kwargs)
+
+    @staticmethod
+    def _read_csv(path: Path, meta: dict) -> dict[str, np.ndarray]:
+        with path.open(newline="") as fh:
+            rows = list(csv.reader(fh))
+        header, body = rows[0], rows[1:]
+        index = {name: i for i, name in enumerate(header)}
+        arrays: dict[str, np.ndarray] = {}
+        for name, shape in meta["columns"].items():
+            if name == "status":
+                arrays[name] = np.array([row[index["status"]] for row in body])
+                continue
+            names = [name] if not shape else [f"{name}_{j + 1}" for j in range(int(np.prod(shape)))]
+            values = np.array([[float(row[index[c]]) for c in names] for row in body])
+            values = values.reshape(len(body), *shape) if shape else values.reshape(len(body))
+            arrays[name] = values
+        for name, value in meta["constants"].items():
+            arrays[name] = np.asarray(value, dtype=float)
+        return arrays
+
+
+_FORMAT = "pcontrol.SimulationResult"
+_CONSTANTS = ("torque_lower", "torque_upper", "p_true")  # arrays that are not time series
+
+
+def sidecar_path(path: str | Path) -> Path:
+    """The JSON sidecar of a saved run: the data file's whole name + ``.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def _jsonable(value: Any) -> Any:
+    """JSON form of numpy values, dataclasses and named tuples (internal)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if is_dataclass(value) and not isinstance(value, type):
+        return asdict(value)
+    if hasattr(value, "_asdict"):
+        return value._asdict()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
+def _write_atomically(path: Path, write) -> None:
+    """Write a file through a temporary file in its folder, moved into place (internal)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 class RunLog:

@@ -148,7 +148,7 @@ def test_results_save_and_metrics(plant, tmp_path):
     path = res.save(tmp_path / "run.npz")
     data = np.load(path)
     assert np.array_equal(data["tau_a"], res.tau_a)
-    meta = json.loads((tmp_path / "run.json").read_text())
+    meta = json.loads((tmp_path / "run.npz.json").read_text())
     assert meta["metrics"]["controller"] == "adaptive_hybrid"
     csv = res.save(tmp_path / "run.csv")
     lines = csv.read_text().splitlines()
