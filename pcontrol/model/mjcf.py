@@ -91,10 +91,10 @@ def read_mjcf(
                 raise of(el).unknown(el, "body", body, bodies)
     model, _points = _build_model(root, provenance, allow_nonphysical)
     if not connects and require_closures:
-        raise RobotDescriptionError(
-            f"{path}: no <equality><connect> element: pcontrol needs the loop closures "
-            "(or give them in code: load_robot(path, closures=[...]))",
-            path=str(path),
+        raise source.error(
+            root,
+            "no <equality><connect> element: pcontrol needs the loop closures (or give them "
+            "in code: load_robot(path, closures=[...]))",
         )
     closures = _mjcf_closures(model, connects, list(_points), of)
     actuated, lower, upper = [], [], []
@@ -119,9 +119,9 @@ def read_mjcf(
         lower.append(lo)
         upper.append(hi)
     if not actuated and require_closures:
-        raise RobotDescriptionError(
-            f"{path}: no <actuator><motor joint=...> element: pcontrol needs the actuated joints",
-            path=str(path),
+        raise source.error(
+            root.find("actuator") if root.find("actuator") is not None else root,
+            "no <actuator><motor joint=...> element: pcontrol needs the actuated joints",
         )
     spec: dict[str, Any] = {
         "model": model,

@@ -143,7 +143,7 @@ def _closed_chain_element(
     chains = root.findall(f"{_NS}closed_chain")
     if len(chains) > 1 or (require and not chains):
         raise source.error(
-            chains[1] if len(chains) > 1 else None,
+            chains[1] if len(chains) > 1 else root,
             f"expected exactly one <pcontrol:closed_chain> element (namespace "
             f"{SPEC_NAMESPACE}) describing the loops and the actuation, found {len(chains)}; "
             "see pcontrol.model.urdf for the format, or give the loops in code: "

@@ -21,6 +21,14 @@ from pcontrol import PControlError
 
 CASES = catalogue()
 RAISING = [c for c in CASES if not c.accept]
+# errors about a file as a whole (or the robot it makes), with no line to point at
+WHOLE_FILE = {
+    "file-missing",
+    "file-directory",
+    "file-name-too-long",
+    "file-suffix",
+    "urdf-all-massless",
+}
 ACCEPTED = [c for c in CASES if c.accept]
 
 
@@ -79,6 +87,9 @@ def test_a_corrupted_description_is_a_clear_error(case, tmp_path, capfd):
     if case.line is not None:
         assert error.line == case.line, (error.line, message)
         assert f":{case.line}" in message, message
+    elif case.name not in WHOLE_FILE:
+        assert error.line is not None, message
+        assert f":{error.line}" in message, message
     if case.secret:
         assert "SECRET" not in message, message
         assert "SECRET" not in repr(error.context), error.context
