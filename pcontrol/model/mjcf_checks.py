@@ -98,37 +98,38 @@ _RULES: dict[str, dict[str, dict]] = {
 }
 _RANGES = {"joint": ("range",), "motor": ("ctrlrange", "forcerange")}
 
-UNSUPPORTED = {
-    "frame": "Pinocchio's MJCF reader ignores <frame>: write the poses on the bodies",
-    "replicate": "Pinocchio's MJCF reader ignores <replicate>: write the copies out",
-    "attach": "Pinocchio's MJCF reader ignores <attach>",
-    "composite": "Pinocchio's MJCF reader ignores <composite>",
-    "flexcomp": "Pinocchio's MJCF reader ignores <flexcomp>",
-    "weld": "pcontrol reads point closures (<equality><connect>) from MJCF; write a weld "
-    'as a pcontrol:loop type="weld" in a URDF',
-    "tendon": "tendons are not closures pcontrol reads",
-    "general": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "position": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "velocity": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "intvelocity": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "damper": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "cylinder": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "muscle": "pcontrol reads <motor> actuators only (torque on a joint)",
-    "adhesion": "pcontrol reads <motor> actuators only (torque on a joint)",
+_ACTUATOR_ONLY = "pcontrol reads <motor> actuators only (a torque on a joint)"
+UNSUPPORTED: dict[tuple[str | None, str], str] = {
+    (None, "frame"): "Pinocchio's MJCF reader ignores <frame>: write the poses on the bodies",
+    (None, "replicate"): "Pinocchio's MJCF reader ignores <replicate>: write the copies out",
+    (None, "attach"): "Pinocchio's MJCF reader ignores <attach>",
+    (None, "composite"): "Pinocchio's MJCF reader ignores <composite>",
+    (None, "flexcomp"): "Pinocchio's MJCF reader ignores <flexcomp>",
+    ("mujoco", "tendon"): "Pinocchio's MJCF reader ignores tendons (their stiffness, damping "
+    "and limits would be lost)",
+    ("equality", "weld"): "pcontrol reads point closures (<equality><connect>) from MJCF; "
+    'write a weld as a pcontrol:loop type="weld" in a URDF',
+    ("equality", "joint"): "Pinocchio's MJCF reader ignores joint couplings",
+    ("equality", "tendon"): "Pinocchio's MJCF reader ignores tendon couplings",
+    ("equality", "distance"): "Pinocchio's MJCF reader ignores distance constraints",
+    ("equality", "flex"): "Pinocchio's MJCF reader ignores flex constraints",
+    **{
+        ("actuator", kind): _ACTUATOR_ONLY
+        for kind in (
+            "general",
+            "position",
+            "velocity",
+            "intvelocity",
+            "damper",
+            "cylinder",
+            "muscle",
+            "adhesion",
+            "plugin",
+        )
+    },
 }
-"""Elements refused, and why (they would change the model but would be ignored)."""
-_UNSUPPORTED_UNDER = {
-    "weld": "equality",
-    "tendon": ("equality", "mujoco"),
-    "general": "actuator",
-    "position": "actuator",
-    "velocity": "actuator",
-    "intvelocity": "actuator",
-    "damper": "actuator",
-    "cylinder": "actuator",
-    "muscle": "actuator",
-    "adhesion": "actuator",
-}
+"""Elements refused, by (parent or ``None`` for anywhere, tag), and why: they would change
+the model but Pinocchio's reader (or pcontrol) would ignore them."""
 _NEGATIVE_NOTE = (
     " (MuJoCo refuses negative masses and inertias and Pinocchio's reader would load them "
     "as zero, so allow_nonphysical does not apply)"
@@ -136,17 +137,10 @@ _NEGATIVE_NOTE = (
 
 
 def _unsupported(el: etree._Element) -> str | None:
-    reason = UNSUPPORTED.get(el.tag)
-    if reason is None:
-        return None
-    under = _UNSUPPORTED_UNDER.get(el.tag)
-    if under is None:
-        return reason
     parent = el.getparent()
-    parents = (under,) if isinstance(under, str) else under
-    if parent is not None and parent.tag in parents:
-        return reason
-    return None  # e.g. <default><general> or <geom type="cylinder"> elsewhere
+    if parent is None or parent.tag == "default":
+        return None
+    return UNSUPPORTED.get((None, el.tag)) or UNSUPPORTED.get((parent.tag, el.tag))
 
 
 def check_mjcf(root: etree._Element, source: Source, *, allow_nonphysical: bool = False) -> None:
@@ -162,7 +156,7 @@ def check_mjcf(root: etree._Element, source: Source, *, allow_nonphysical: bool 
         if not isinstance(el.tag, str):
             continue
         reason = _unsupported(el)
-        if reason and el.getparent() is not None and el.getparent().tag != "default":
+        if reason:
             raise source.error(el, f"<{el.tag}> is not supported: {reason}", element=el.tag)
         rules = _RULES.get(el.tag, {})
         for attribute, rule in rules.items():
