@@ -21,6 +21,7 @@ from __future__ import annotations
 import errno
 import os
 import re
+import stat
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -114,29 +115,31 @@ def _parser() -> etree.XMLParser:
 
 
 def check_file(path: Path, what: str = "robot description file") -> None:
-    """Raise unless ``path`` is a readable regular file (not found, a directory, too long...).
+    """Raise unless ``path`` is a regular file (not found, a directory, too long...).
 
     Raises:
         RobotDescriptionError: With ``path`` and ``reason``.
     """
     try:
-        if path.is_dir():
-            reason = "is a directory, not a file"
-        elif not path.exists():
-            reason = "not found"
-        elif not path.is_file():
-            reason = "is not a regular file"
-        else:
-            return
-    except OSError as exc:  # e.g. a name too long for the file system
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        reason = "not found"
+    except OSError as exc:  # e.g. a name too long for the file system, no permission
         reason = _os_reason(exc)
-    raise RobotDescriptionError(f"{what} {reason}: {path}", path=str(path), reason=reason)
+    except ValueError:  # an embedded NUL character
+        reason = "cannot be opened: its name holds a NUL character"
+    else:
+        if stat.S_ISREG(mode):
+            return
+        reason = "is a directory, not a file" if stat.S_ISDIR(mode) else "is not a regular file"
+    shown = repr(str(path)) if "\x00" in str(path) else str(path)
+    raise RobotDescriptionError(f"{what} {reason}: {shown}", path=str(path), reason=reason)
 
 
 def _os_reason(exc: OSError) -> str:
     if exc.errno == errno.ENAMETOOLONG:
         return "cannot be opened: its name is too long for the file system"
-    return f"cannot be read: {exc.strerror or type(exc).__name__}"
+    return f"cannot be read: {exc.strerror or exc}"
 
 
 def parse_xml(path: Path, source: Source | None = None) -> etree._ElementTree:

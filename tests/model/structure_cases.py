@@ -511,4 +511,8 @@ def file_cases() -> list[Case]:
         Case("file-name-too-long", {}, "x" * 300 + ".urdf", ("too long",)),
         Case("file-suffix", {"robot.txt": URDF_TEXT}, "robot.txt", ("cannot tell the format",)),
         Case("file-mjcf-as-urdf", {"robot.urdf": MJCF_TEXT}, "robot.urdf", ("not a URDF file",)),
+        Case("file-nul", {}, "a\x00b.urdf", ("holds a NUL character",)),
+        Case(
+            "file-device", {}, "/dev/null", ("is not a regular file",), options={"format": "urdf"}
+        ),
     ]

@@ -27,6 +27,8 @@ WHOLE_FILE = {
     "file-directory",
     "file-name-too-long",
     "file-suffix",
+    "file-nul",
+    "file-device",
     "urdf-all-massless",
 }
 ACCEPTED = [c for c in CASES if c.accept]
