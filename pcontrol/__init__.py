@@ -49,8 +49,10 @@ from .distribution import (
 )
 from .errors import (
     AssemblyError,
+    AssemblyModeWarning,
     InvalidInputError,
     LoopClosureError,
+    OutputError,
     PControlError,
     RobotDescriptionError,
     SingularConfigurationError,
@@ -98,6 +100,7 @@ __version__ = "0.1.0"
 __all__ = [
     "AdaptiveHybridController",
     "AssemblyError",
+    "AssemblyModeWarning",
     "AssemblyResult",
     "CompatibilityResult",
     "ComputedTorqueController",
@@ -119,6 +122,7 @@ __all__ = [
     "Lyapunov",
     "MinimumNorm",
     "MujocoPlant",
+    "OutputError",
     "PControlError",
     "PinocchioConstraintSolver",
     "Polynomial",
