@@ -22,10 +22,12 @@ from ..model.parameters import n_parameters, parameter_scales
 from ..trajectory import Trajectory
 from ..validation import as_matrix, as_spd, as_vector
 from .base import ControlOutput, HybridControllerBase
+from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 
 __all__ = [
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "PARAMETER_GEOMETRIES",
     "AdaptiveHybridController",
     "Lyapunov",
     "default_parameter_bounds",
@@ -37,6 +39,10 @@ DEFAULT_ADAPTATION = 20.0
 
 DEFAULT_DAMPING_RATE = 40.0
 """Default K_d = rate * M_bar(home) [1/s]: the sliding variable decays at this rate."""
+
+
+PARAMETER_GEOMETRIES = ("box", "physical")
+"""Values of ``parameter_geometry=`` (or a :class:`PhysicalGeometry`): see the controller."""
 
 
 def default_parameter_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -95,6 +101,21 @@ class AdaptiveHybridController(HybridControllerBase):
         Lambda2: Force-to-motion coupling (m, k) of (21) [rad/(N s^2)]; default 0.
         parameter_bounds: ``(lower, upper)`` (n_p,) box the estimates are projected on
             after each update; default :func:`default_parameter_bounds`; ``None`` for none.
+            Only with ``parameter_geometry="box"``.
+        parameter_geometry: ``"box"`` (default): Gamma^-1 from ``adaptation``, estimates
+            clipped into ``parameter_bounds`` (masses, diagonal inertias, armatures >= 0:
+            sign-correct, not fully physical). ``"physical"`` (or a
+            :class:`~pcontrol.control.parameter_geometry.PhysicalGeometry` with its
+            ``frequency`` and ``margin``): every body's estimate stays a physical rigid
+            body at every step (pseudo-inertia positive definite, or semi-definite for a
+            body that starts singular; armatures >= 0): Gamma is the natural metric of the
+            pseudo-inertia manifold at the initial estimate, scaled per body by its
+            excitation along the reference, and each update is projected onto the
+            pseudo-inertia LMIs in that metric, so that the Lyapunov function
+            1/2 r^T M_bar r + 1/2 p~^T Gamma p~ keeps decreasing
+            (:mod:`pcontrol.control.parameter_geometry`, ``docs/formulation.md``
+            section 5). ``adaptation`` is then ``None`` (default) or a scalar factor on
+            that Gamma^-1 (0: off).
         Q1, Q2: Right-hand sides of the Lyapunov equations (30), (31) for P1, P2 (default I).
         period: Sampling period [s] (the adaptation is integrated with it).
         distribution: ``"min_norm"``, ``"exact_bounded"`` or ``"qp"``, or a distributor
@@ -123,18 +144,30 @@ class AdaptiveHybridController(HybridControllerBase):
         adaptation: Any = None,
         Lambda2: Any = None,
         parameter_bounds: tuple[np.ndarray, np.ndarray] | str | None = "physical",
+        parameter_geometry: str | PhysicalGeometry = "box",
         Q1: Any = None,
         Q2: Any = None,
         **options: Any,
     ) -> None:
         super().__init__(robot, trajectory, parameters, **options)
         m, k, n_p = robot.m, robot.k, self._p0.size
-        if adaptation is None:
+        self._metric: PhysicalMetric | None = None
+        geometry = _geometry(parameter_geometry, parameter_bounds, adaptation)
+        if adaptation is None and geometry is None:
             adaptation = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
         self.Lambda1 = as_spd(Lambda1, m, "Lambda1")
         if isinstance(K_d, str) and K_d == "auto":
             K_d = DEFAULT_DAMPING_RATE * robot.with_parameters(self._p0).state(robot.home).M_bar
         self.K_d = as_spd(K_d, m, "K_d")
+        if geometry is not None:
+            self._metric = geometry.build(
+                robot,
+                self._p0,
+                trajectory,
+                self.K_d,
+                1.0 if adaptation is None else float(adaptation),
+            )
+            adaptation, parameter_bounds = self._metric.gamma_inv, None
         adaptation = np.asarray(adaptation, dtype=float)
         if adaptation.ndim <= 1:
             diag = np.broadcast_to(adaptation, (n_p,)).astype(float)
@@ -185,8 +218,10 @@ class AdaptiveHybridController(HybridControllerBase):
         self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
 
     def project(self, x: np.ndarray) -> np.ndarray:
-        """Project the estimates onto the parameter bounds."""
-        if self._bounds is not None:
+        """Project the estimates onto the parameter bounds, or the physical set."""
+        if self._metric is not None:
+            self._metric.project(x[: self._p0.size])
+        elif self._bounds is not None:
             n_p = self._p0.size
             np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
         return x
@@ -220,7 +255,9 @@ class AdaptiveHybridController(HybridControllerBase):
         kinetic = 0.5 * float(r @ M_bar @ r)
         if self.adapting:
             p_err = output.p_hat - p_true
-            if self._gamma_inv.ndim == 1:
+            if self._metric is not None:
+                parameter = self._metric.energy(p_err)
+            elif self._gamma_inv.ndim == 1:
                 active = self._gamma_inv > 0
                 if not np.all(active):  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
                     parameter = 0.5 * float(
@@ -239,3 +276,35 @@ class AdaptiveHybridController(HybridControllerBase):
         motion = kinetic + (0.0 if np.isnan(parameter) else parameter)
         total = motion + position + force
         return Lyapunov(kinetic, parameter, position, force, total, motion)
+
+
+def _geometry(geometry: Any, bounds: Any, adaptation: Any) -> PhysicalGeometry | None:
+    """The physical geometry's settings (None for the box), checked against the options."""
+    if isinstance(geometry, str) and geometry == "box":
+        return None
+    if isinstance(geometry, str) and geometry == "physical":
+        geometry = PhysicalGeometry()
+    if not isinstance(geometry, PhysicalGeometry):
+        raise InvalidInputError(
+            f"parameter_geometry must be 'box', 'physical' or a PhysicalGeometry, got {geometry!r}",
+            name="parameter_geometry",
+            expected=(*PARAMETER_GEOMETRIES, "PhysicalGeometry"),
+            received=geometry,
+        )
+    if not (isinstance(bounds, str) and bounds == "physical"):
+        raise InvalidInputError(
+            "parameter_bounds is for the box geometry; the physical geometry projects onto "
+            "the pseudo-inertia LMIs instead",
+            name="parameter_bounds",
+            expected="left at its default with parameter_geometry='physical'",
+            received=bounds,
+        )
+    if adaptation is not None and not (np.ndim(adaptation) == 0 and float(adaptation) >= 0):
+        raise InvalidInputError(
+            "with parameter_geometry='physical' the adaptation gain is None or a scalar "
+            "factor >= 0 on the geometry's Gamma^-1 (its metric is the geometry's)",
+            name="adaptation",
+            expected="None or a scalar >= 0",
+            received=adaptation,
+        )
+    return geometry

@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
+from .inertia import check_bodies
 
 __all__ = [
     "LinkParameters",
@@ -36,6 +37,7 @@ __all__ = [
     "parameters_from_links",
     "perturb_parameters",
     "physical_consistency",
+    "require_physical",
     "set_model_parameters",
 ]
 
@@ -110,17 +112,10 @@ def set_model_parameters(model: pin.Model, p: np.ndarray | Sequence[float]) -> N
 
     Raises:
         InvalidInputError: Wrong length, non-finite values, or physically inconsistent
-            bodies (negative mass, inertia not positive semi-definite, triangle inequality).
+            bodies (:func:`physical_consistency`: a pseudo-inertia not positive
+            semi-definite, a negative armature).
     """
-    p = _check_length(model, p)
-    bad = physical_consistency(model, p)
-    if bad:
-        raise InvalidInputError(
-            "physically inconsistent parameters: " + "; ".join(bad),
-            name="p",
-            expected="positive masses, PSD inertias satisfying the triangle inequality",
-            received=bad,
-        )
+    p = require_physical(model, p)
     nb = model.njoints - 1
     for j in range(1, model.njoints):
         model.inertias[j] = _inertia(p[10 * (j - 1) : 10 * j])
@@ -178,41 +173,63 @@ def parameters_from_links(
 
 
 def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-12) -> list[str]:
-    """Problems that make p non-physical (empty when every body is consistent).
+    r"""Problems that make p non-physical (empty when every body is consistent).
 
-    Checks each body's mass >= 0, rotational inertia about the centre of mass symmetric
-    positive semi-definite with principal moments satisfying the triangle inequality, and
-    armatures >= 0.
+    THE physical check of pcontrol, used wherever parameters enter (loading,
+    :func:`set_model_parameters` and so ``Robot.with_parameters``,
+    :func:`perturb_parameters`, the controllers' estimates, identification results): each
+    body's pseudo-inertia :math:`\mathcal J_b \succeq 0` (:mod:`pcontrol.model.inertia`;
+    it contains mass >= 0, an inertia about the centre of mass positive semi-definite and
+    the triangle inequality; a body of zero mass must be empty), and every armature >= 0.
+
+    Args:
+        model: The model giving the layout of p.
+        p: Parameters (n_p,).
+        tolerance: Relative tolerance: the smallest eigenvalue of a body's pseudo-inertia
+            may be ``-tolerance`` times its largest (and an armature ``-tolerance``).
+
+    Returns:
+        One readable message per non-physical body (naming it and saying why) and one
+        for negative armatures; empty when p is physical.
     """
     p = _check_length(model, p)
-    problems = []
     names = _body_names(model)
-    for j, name in enumerate(names):
-        seg = p[10 * j : 10 * j + 10]
-        mass = seg[0]
-        if mass < -tolerance:
-            problems.append(f"{name}: mass {mass:.3g} < 0")
-            continue
-        if mass <= tolerance:
-            if np.abs(seg[1:]).max() > tolerance:
-                problems.append(f"{name}: zero mass with nonzero first moment or inertia")
-            continue
-        c = seg[1:4] / mass
-        i_o = np.array(
-            [[seg[4], seg[5], seg[7]], [seg[5], seg[6], seg[8]], [seg[7], seg[8], seg[9]]]
-        )
-        skew = pin.skew(c)
-        i_c = i_o + mass * skew @ skew
-        eig = np.linalg.eigvalsh(i_c)
-        scale = max(1.0, float(np.abs(eig).max()))
-        if eig[0] < -tolerance * scale:
-            problems.append(f"{name}: inertia about the centre of mass not PSD (eigenvalues {eig})")
-        elif eig[0] + eig[1] < eig[2] - 1e-9 * scale:
-            problems.append(f"{name}: principal moments {eig} violate the triangle inequality")
-    arm = p[10 * len(names) :]
+    nb = len(names)
+    check = check_bodies(p[: 10 * nb].reshape(nb, 10), tolerance)
+    problems = [
+        f"{name}: {reason}"
+        for name, reason, ok in zip(names, check.reasons, check.physical, strict=True)
+        if not ok
+    ]
+    arm = p[10 * nb :]
     if np.any(arm < -tolerance):
-        problems.append(f"negative armature at velocity indices {np.flatnonzero(arm < 0).tolist()}")
+        problems.append(
+            f"negative armature at velocity indices {np.flatnonzero(arm < -tolerance).tolist()}"
+        )
     return problems
+
+
+def require_physical(model: pin.Model, p: np.ndarray, name: str = "p") -> np.ndarray:
+    """``p`` checked by :func:`physical_consistency`, or an ``InvalidInputError`` naming why.
+
+    Args:
+        model: The model giving the layout.
+        p: Parameters (n_p,).
+        name: The argument's name, for the error.
+
+    Returns:
+        p as a float array (n_p,).
+    """
+    p = _check_length(model, p)
+    bad = physical_consistency(model, p)
+    if bad:
+        raise InvalidInputError(
+            "physically inconsistent parameters: " + "; ".join(bad),
+            name=name,
+            expected="every body's pseudo-inertia positive semi-definite, armatures >= 0",
+            received=bad,
+        )
+    return p
 
 
 def perturb_parameters(
@@ -239,9 +256,13 @@ def perturb_parameters(
         armature: Whether the armatures are perturbed too.
 
     Returns:
-        The perturbed vector (n_p,).
+        The perturbed vector (n_p,), physical (each factor is in (0, 2)).
+
+    Raises:
+        InvalidInputError: ``p`` not physical (:func:`physical_consistency`), or a
+            ``relative_error`` outside [0, 1).
     """
-    p = model_parameters(model) if p is None else _check_length(model, p)
+    p = model_parameters(model) if p is None else require_physical(model, p)
     if not 0.0 <= relative_error < 1.0:
         raise InvalidInputError(
             f"relative_error must be in [0, 1), got {relative_error}",
@@ -260,7 +281,7 @@ def perturb_parameters(
     out = p.copy()
     out[: 10 * nb] *= np.repeat(factors[:nb], 10)
     out[10 * nb :] *= factors[nb:]
-    return out
+    return require_physical(model, out)
 
 
 def parameter_scales(

@@ -63,7 +63,8 @@ def test_consistency_checks(seed_robot):
     p = seed_robot.parameters.copy()
     p[9] = -1.0  # Izz of proximal1 about its joint: negative
     assert any(
-        "PSD" in msg or "triangle" in msg for msg in physical_consistency(seed_robot.model, p)
+        "semi-definite" in msg or "triangle" in msg
+        for msg in physical_consistency(seed_robot.model, p)
     )
     with pytest.raises(InvalidInputError, match="shape"):
         seed_robot.with_parameters(p[:-1])
