@@ -6,7 +6,7 @@ The layers, bottom to top (``docs/architecture.md``)::
 
     foundation    errors, validation, trajectory
     model         distribution          (independent of each other)
-    control       robots                (independent of each other)
+    control       robots    identification      (independent of each other)
     simulation
     apps
     pcontrol (the public API), pcontrol.__main__
@@ -37,6 +37,7 @@ LAYERS = {
     "pcontrol.distribution": 1,
     "pcontrol.control": 2,
     "pcontrol.robots": 2,
+    "pcontrol.identification": 2,
     "pcontrol.simulation": 3,
     "pcontrol.apps": 4,
     "pcontrol": 5,

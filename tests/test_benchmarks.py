@@ -73,7 +73,12 @@ def test_sweep_quick(tmp_path, executor):
         pytest.importorskip("dask.distributed")
     data = run_quick("sweep", tmp_path, "--workers", "2", "--executor", executor)
     assert data["settings"]["executor"] == executor
-    assert len(data["runs"]) == 8
+    # 2 errors x 2 seeds x (adaptation off, box, physical)
+    assert len(data["runs"]) == 12
+    assert {cell["geometry"] for cell in data["cells"]} == {"box", "physical"}
+    assert all(
+        cell["nonphysical_steps"] == 0 for cell in data["cells"] if cell["geometry"] == "physical"
+    )
     assert {cell["error"] for cell in data["cells"]} == {"+-10 %", "+-30 %"}
     # the same seeds give the same runs whatever the executor
     assert sorted(r["rms_error_rad"] for r in data["runs"])[0] > 0

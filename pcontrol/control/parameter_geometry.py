@@ -80,7 +80,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InvalidInputError, PControlError
-from ..model.inertia import PSEUDO_INERTIA_BASIS, dynamic_parameters, pseudo_inertia
+from ..model.inertia import dynamic_parameters, natural_metric, pseudo_inertia
 
 if TYPE_CHECKING:
     from ..model import Robot
@@ -102,8 +102,6 @@ DEFAULT_MARGIN = 1e-3
 _SAMPLES = 16  # reference samples for the excitation
 _SAMPLE_SPACING = 0.25  # [s]
 _FLOOR = 1e-3  # relative floor of the per-body weights
-_SINGULAR = 1e-9  # a pseudo-inertia with lambda_min <= this * lambda_max is singular
-_REGULARISE = 1e-6  # the metric of a singular body: W + this * lambda_max * I
 
 
 @dataclass(frozen=True)
@@ -166,15 +164,6 @@ class PhysicalGeometry:
         return PhysicalMetric(robot, p0, trajectory, frequency, self.margin, scale)
 
 
-def _sqrt_and_inverse(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """W^(1/2) and W^(-1/2) of SPD matrices (..., 4, 4)."""
-    lam, U = np.linalg.eigh(W)
-    root = np.sqrt(lam)
-    half = (U * root[..., None, :]) @ np.swapaxes(U, -1, -2)
-    inv_half = (U / root[..., None, :]) @ np.swapaxes(U, -1, -2)
-    return half, inv_half
-
-
 def excitation(robot: Robot, p0: np.ndarray, trajectory: Any) -> np.ndarray:
     r""":math:`E = \mathrm{mean}_k\,\bar Y_k^T\hat{\bar M}_k^{-1}\bar Y_k` (n_p, n_p).
 
@@ -230,16 +219,9 @@ class PhysicalMetric:
         nb, n = model.njoints - 1, model.nv
         self._nb = nb
         p0 = np.asarray(p0, dtype=float)
-        W = pseudo_inertia(p0[: 10 * nb].reshape(nb, 10))
-        lam = np.linalg.eigvalsh(W)
-        top = np.maximum(lam[:, -1], 1e-300)
-        singular = lam[:, 0] <= _SINGULAR * top
-        W = W + (_REGULARISE * top * singular)[:, None, None] * np.eye(4)
-        self._W_half, self._W_inv_half = _sqrt_and_inverse(W)
-        self.margins = np.where(singular, 0.0, margin)
-        # G_b[i, j] = tr(W^-1 E_i W^-1 E_j) = <K_i, K_j>_F with K_i = W^-1/2 E_i W^-1/2
-        K = self._W_inv_half[:, None] @ PSEUDO_INERTIA_BASIS[None] @ self._W_inv_half[:, None]
-        G = np.einsum("bikl,bjkl->bij", K, K)
+        metric = natural_metric(p0[: 10 * nb].reshape(nb, 10))
+        self._W_half, self._W_inv_half, G = metric.W_half, metric.W_inv_half, metric.G
+        self.margins = np.where(metric.singular, 0.0, margin)
         arm = p0[10 * nb :]
         positive = arm[arm > 0]
         fallback = float(np.sqrt(np.mean(positive**2))) if positive.size else 1.0

@@ -36,8 +36,10 @@ import numpy as np
 __all__ = [
     "PSEUDO_INERTIA_BASIS",
     "BodyCheck",
+    "NaturalMetric",
     "check_bodies",
     "dynamic_parameters",
+    "natural_metric",
     "pseudo_inertia",
 ]
 
@@ -144,3 +146,48 @@ def _reason(pi: np.ndarray) -> str:
         f"inertia about the centre of mass not positive semi-definite (principal moments "
         f"{np.array2string(moments, precision=3)} kg m^2): {text}"
     )
+
+
+_SINGULAR = 1e-9  # a pseudo-inertia with lambda_min <= this * lambda_max is singular
+_REGULARISE = 1e-6  # the metric of a singular body: W + this * lambda_max * I
+
+
+class NaturalMetric(NamedTuple):
+    r"""The affine-invariant metric of the pseudo-inertia manifold at bodies W_b.
+
+    :math:`\delta\pi^TG_b\,\delta\pi = \mathrm{tr}(W_b^{-1}\delta\mathcal J\,W_b^{-1}\delta
+    \mathcal J) = \lVert W_b^{-1/2}\delta\mathcal JW_b^{-1/2}\rVert_F^2`: the Hessian at
+    :math:`W_b` of the log-det divergence (Lee, Kwon and Park, IROS 2018), a change measured
+    relative to the body itself in every direction.
+
+    Attributes:
+        W: The base pseudo-inertias (n_b, 4, 4), a singular one regularised by
+            :math:`10^{-6}\lambda_{\max}I`.
+        W_half: :math:`W_b^{1/2}` (n_b, 4, 4).
+        W_inv_half: :math:`W_b^{-1/2}` (n_b, 4, 4).
+        G: The metric in the dynamic parameters (n_b, 10, 10), SPD.
+        singular: Which bodies were singular (a lamina, a rod, a point mass) (n_b,) bool.
+    """
+
+    W: np.ndarray
+    W_half: np.ndarray
+    W_inv_half: np.ndarray
+    G: np.ndarray
+    singular: np.ndarray
+
+
+def natural_metric(pi: np.ndarray) -> NaturalMetric:
+    """The natural metric at bodies with dynamic parameters pi (n_b, 10) (physical)."""
+    W = pseudo_inertia(np.atleast_2d(pi))
+    lam = np.linalg.eigvalsh(W)
+    top = np.maximum(lam[:, -1], 1e-300)
+    singular = lam[:, 0] <= _SINGULAR * top
+    W = W + (_REGULARISE * top * singular)[:, None, None] * np.eye(4)
+    lam, U = np.linalg.eigh(W)
+    root = np.sqrt(lam)
+    Ut = np.swapaxes(U, -1, -2)
+    half = (U * root[..., None, :]) @ Ut
+    inv_half = (U / root[..., None, :]) @ Ut
+    K = inv_half[:, None] @ PSEUDO_INERTIA_BASIS[None] @ inv_half[:, None]
+    G = np.einsum("bikl,bjkl->bij", K, K)
+    return NaturalMetric(W, half, inv_half, G, singular)

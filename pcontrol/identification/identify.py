@@ -1,0 +1,220 @@
+r"""Identification of a closed chain's dynamic parameters from logged runs.
+
+``identify(runs, robot)`` stacks the closed chain's equations over every run
+(:mod:`pcontrol.identification.runs`: the power balance by default, or the reduced
+equations of motion with filtered accelerations), finds the identifiable (base) parameter
+combinations by a QR decomposition with column pivoting of the stacked regressor, solves
+for them by least squares, and fits a full physical parameter vector to them by a convex
+program with the pseudo-inertia LMIs (:mod:`pcontrol.identification.physical_fit`).
+
+**Base parameters.** With the columns scaled by the prior's parameter magnitudes s
+(:func:`~pcontrol.model.parameters.parameter_scales`), :math:`H\,\mathrm{diag}(s)\,\Pi =
+Q[R_{11}\ R_{12}]` with :math:`|R_{ii}| > \text{rcond}\,|R_{00}|` for the first r pivots:
+the pivoted columns B are independent, the others are
+:math:`H_D = H_BK`, :math:`K = \mathrm{diag}(s_B)R_{11}^{-1}R_{12}\mathrm{diag}(s_D)^{-1}`,
+so :math:`Hp = H_B(p_B + Kp_D)` and the base parameters are
+:math:`\beta = Tp = p_B + Kp_D` (in the units of :math:`p_B`). Their conditioning is
+:math:`\mathrm{cond}(R_{11})` (scaled columns). ``docs/formulation.md``, section 9.
+
+Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.model`,
+:mod:`pcontrol.identification`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import InvalidInputError
+from ..model import Robot
+from ..model.parameters import parameter_scales, physical_consistency, require_physical
+from .physical_fit import PhysicalFit, physical_fit
+from .runs import METHODS, as_run, dynamic_rows, energy_rows
+
+__all__ = ["DEFAULT_RCOND", "IdentificationResult", "identify"]
+
+DEFAULT_RCOND = 1e-7
+"""Relative threshold on |R_ii| / |R_00| of the pivoted QR that decides the rank."""
+
+
+@dataclass(frozen=True)
+class IdentificationResult:
+    r"""What :func:`identify` found.
+
+    Attributes:
+        base_parameters: The identified base parameters :math:`\hat\beta` (r,).
+        base_map: T (r, n_p): the base parameters of any p are ``T @ p``.
+        base_names: A readable name per base parameter: the leading parameter and the
+            others it absorbs, e.g. ``"distal1.Izz + 0.09 proximal1.m"``.
+        independent: Indices (r,) of the parameters kept as base columns (the pivots).
+        condition_number: cond(R_11) of the scaled base columns.
+        singular_values: Singular values of the scaled stacked regressor (n_p,), descending.
+        residual_rms: Root mean square of the least-squares residual (in the equations'
+            units: J for the energy form, N m for the dynamic form).
+        n_equations: Rows of the stacked regressor.
+        method: ``"energy"`` or ``"dynamic"``.
+        parameters: The full physical parameter vector (n_p,) of the physical fit (None
+            when ``physical=False``); load it with ``robot.with_parameters``.
+        fit: How the physical fit was solved (None when not run).
+        physical_problems: :func:`~pcontrol.model.parameters.physical_consistency` of
+            ``parameters`` (empty: physical).
+    """
+
+    base_parameters: np.ndarray
+    base_map: np.ndarray
+    base_names: tuple[str, ...]
+    independent: np.ndarray
+    condition_number: float
+    singular_values: np.ndarray
+    residual_rms: float
+    n_equations: int
+    method: str
+    parameters: np.ndarray | None = None
+    fit: PhysicalFit | None = None
+    physical_problems: list[str] = field(default_factory=list)
+
+    @property
+    def rank(self) -> int:
+        """Number of base parameters r."""
+        return int(self.base_parameters.size)
+
+    def base_of(self, p: np.ndarray | Sequence[float]) -> np.ndarray:
+        """The base parameters T p (r,) of a full parameter vector (n_p,)."""
+        return self.base_map @ np.asarray(p, dtype=float)
+
+    def base_error(self, p_true: np.ndarray | Sequence[float]) -> float:
+        r"""Relative error :math:`\lVert\hat\beta - Tp\rVert / \lVert Tp\rVert` against a truth."""
+        truth = self.base_of(p_true)
+        return float(np.linalg.norm(self.base_parameters - truth) / np.linalg.norm(truth))
+
+
+def _runs(results: Any) -> list:
+    if isinstance(results, (list, tuple)):
+        if not results:
+            raise InvalidInputError(
+                "identify needs at least one run", name="results", expected=">= 1", received=0
+            )
+        return list(results)
+    return [results]
+
+
+def identify(
+    results: Any,
+    robot: Robot,
+    *,
+    method: str = "energy",
+    window: int = 11,
+    hold: bool = True,
+    interval: int = 10,
+    rcond: float = DEFAULT_RCOND,
+    prior: np.ndarray | Sequence[float] | None = None,
+    physical: bool = True,
+    solver: str | None = None,
+) -> IdentificationResult:
+    r"""Identify the dynamic parameters of ``robot`` from one or more logged runs.
+
+    Args:
+        results: A run or a list of runs: :class:`~pcontrol.SimulationResult` s, or
+            mappings / objects with ``t`` (N,), ``q`` (N, nq), ``tau_a`` (N, n_a) and
+            ``theta_dot`` (N, m) or ``v`` (N, n); ``tau_a[k]`` held until ``t[k + 1]``.
+        robot: The robot (kinematics, and the prior's parameters by default).
+        method: ``"energy"`` (the power balance; exact under a zero-order hold, no
+            accelerations) or ``"dynamic"`` (the reduced equations of motion, accelerations
+            by a Savitzky-Golay filter); see :mod:`pcontrol.identification.runs`.
+        window: Savitzky-Golay window [samples] of the dynamic form (odd).
+        hold: The torques were held constant between samples (a sampled controller, the
+            default); ``False`` for torques continuous in time (trapezoid).
+        interval: Periods per row of the energy form (default 10; exact without noise
+            for any window, and longer windows average position noise out: with 1e-4 rad
+            on the seed robot the base error is 3.1 % with 1 period, 0.6 % with 10).
+        rcond: Rank threshold of the pivoted QR (relative).
+        prior: Parameters (n_p,) the physical fit stays closest to where the data say
+            nothing; default ``robot.parameters``. Its magnitudes scale the columns.
+        physical: Also fit a full physical parameter vector (needs cvxpy:
+            ``pip install "pcontrol[identification]"``).
+        solver: cvxpy SDP solver for the physical fit (default Clarabel, then SCS).
+
+    Returns:
+        The base parameters with their map and conditioning, and the physical fit.
+
+    Raises:
+        InvalidInputError: Malformed runs, an unknown method, no excitation at all.
+        SolverNotInstalledError: ``physical=True`` without cvxpy.
+    """
+    if method not in METHODS:
+        raise InvalidInputError(
+            f"unknown identification method {method!r}; valid: {', '.join(METHODS)}",
+            name="method",
+            expected=METHODS,
+            received=method,
+        )
+    prior = robot.parameters if prior is None else require_physical(robot.model, prior, "prior")
+    rows, rhs = [], []
+    for item in _runs(results):
+        run = as_run(item, robot)
+        if method == "energy":
+            H, y = energy_rows(robot, run, hold, interval)
+        else:
+            H, y = dynamic_rows(robot, run, window, hold)
+        rows.append(H)
+        rhs.append(y)
+    H = np.vstack(rows)
+    y = np.concatenate(rhs)
+    scales = parameter_scales(robot.model, prior)
+    scales = np.where(scales > 0, scales, 1.0)
+    Hs = H * scales
+    _, R, piv = scipy.linalg.qr(Hs, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    if diag.size == 0 or diag[0] == 0:
+        raise InvalidInputError(
+            "the runs excite no parameter (the regressor is zero)",
+            name="results",
+            expected="an exciting motion",
+            received=H.shape,
+        )
+    r = int(np.sum(diag > rcond * diag[0]))
+    B, D = piv[:r], piv[r:]
+    R11, R12 = R[:r, :r], R[:r, r:]
+    K_s = scipy.linalg.solve_triangular(R11, R12)
+    K = scales[B, None] * K_s / scales[None, D]
+    n_p = H.shape[1]
+    T = np.zeros((r, n_p))
+    T[np.arange(r), B] = 1.0
+    T[:, D] = K
+    beta, *_ = np.linalg.lstsq(H[:, B], y, rcond=None)
+    residual = y - H[:, B] @ beta
+    names = robot.parameter_names
+    result = dict(
+        base_parameters=beta,
+        base_map=T,
+        base_names=tuple(_name(names, B[i], D, K[i], scales) for i in range(r)),
+        independent=B.copy(),
+        condition_number=float(np.linalg.cond(R11)),
+        singular_values=np.linalg.svd(Hs, compute_uv=False),
+        residual_rms=float(np.sqrt(np.mean(residual**2))),
+        n_equations=int(H.shape[0]),
+        method=method,
+    )
+    if physical:
+        # the misfit ||H_B (T p - beta)|| in the physical units of p_B: H_B = Q (R11 / s_B)
+        R_phys = R11 / scales[None, B]
+        fit = physical_fit(robot, T, beta, R_phys, prior, scales, solver)
+        result.update(
+            parameters=fit.parameters,
+            fit=fit,
+            physical_problems=physical_consistency(robot.model, fit.parameters),
+        )
+    return IdentificationResult(**result)
+
+
+def _name(names: Sequence[str], lead: int, dependent: np.ndarray, row: np.ndarray, scales) -> str:
+    """'lead + c1 name1 + ...' for the dependent columns a base parameter absorbs."""
+    parts = [names[lead]]
+    for j, coef in zip(dependent, row, strict=True):
+        if abs(coef) * scales[j] > 1e-9 * scales[lead]:
+            parts.append(f"{coef:+.3g} {names[j]}")
+    return " ".join(parts)
