@@ -99,6 +99,7 @@ makes the frozen-regressor loop s^2 + k s + omega_a^2 critically damped."""
 DEFAULT_MARGIN = 1e-3
 """Default epsilon: estimates kept at J_b >= epsilon J_b(0) (bodies that start regular)."""
 
+_ROUNDING = 1e-10  # eigenvalues of K (O(1)) within this of the margin are on it
 _SAMPLES = 16  # reference samples for the excitation
 _SAMPLE_SPACING = 0.25  # [s]
 _FLOOR = 1e-3  # relative floor of the per-body weights
@@ -270,7 +271,9 @@ class PhysicalMetric:
         K = self._W_inv_half @ pseudo_inertia(body) @ self._W_inv_half
         K = 0.5 * (K + np.swapaxes(K, -1, -2))
         lam, U = np.linalg.eigh(K)
-        outside = lam[:, 0] < self.margins
+        # K = I at the initial estimate: rounding-level excursions (of a point projected
+        # before) are inside, so that the projection is idempotent
+        outside = lam[:, 0] < self.margins - _ROUNDING
         if np.any(outside):
             lam_c = np.maximum(lam[outside], self.margins[outside, None])
             K_c = (U[outside] * lam_c[:, None, :]) @ np.swapaxes(U[outside], -1, -2)

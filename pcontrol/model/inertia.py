@@ -24,7 +24,7 @@ and agree with ``pin.PseudoInertia`` (``pin.Inertia.toPseudoInertia``), which th
 use as their oracle. Armatures (one per velocity coordinate) are 1 x 1 pseudo-inertias:
 physical when >= 0.
 
-Imports: numpy only.
+Imports: numpy, :mod:`pcontrol.errors`.
 """
 
 from __future__ import annotations
@@ -32,6 +32,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
+from ..errors import InvalidInputError
 
 __all__ = [
     "PSEUDO_INERTIA_BASIS",
@@ -177,7 +179,21 @@ class NaturalMetric(NamedTuple):
 
 
 def natural_metric(pi: np.ndarray) -> NaturalMetric:
-    """The natural metric at bodies with dynamic parameters pi (n_b, 10) (physical)."""
+    """The natural metric at bodies with dynamic parameters pi (n_b, 10).
+
+    Raises:
+        InvalidInputError: A body that is not physical (the metric needs W_b >= 0).
+    """
+    check = check_bodies(pi)
+    if not check.physical.all():
+        bad = [i for i, ok in enumerate(check.physical) if not ok]
+        raise InvalidInputError(
+            f"the natural metric needs physical bodies; bodies {bad} are not: "
+            + "; ".join(check.reasons[i] for i in bad),
+            name="pi",
+            expected="pseudo-inertias >= 0",
+            received=bad,
+        )
     W = pseudo_inertia(np.atleast_2d(pi))
     lam = np.linalg.eigvalsh(W)
     top = np.maximum(lam[:, -1], 1e-300)

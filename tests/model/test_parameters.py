@@ -81,3 +81,39 @@ def test_massless_bodies_round_trip(seed_robot):
     assert links[5].name == "distal3"
     assert links[5].mass == 0.0
     assert np.all(np.isfinite(links[5].com))
+
+
+def test_one_physical_check_everywhere(seed_robot):
+    """Loading, with_parameters, perturb_parameters and the controllers use the same
+    pseudo-inertia test: a body that breaks only the triangle inequality (each moment >= 0,
+    the inertia PSD) is refused by all of them, with the body's name."""
+    import pinocchio as pin
+
+    from pcontrol import AdaptiveHybridController, paper_trajectory
+
+    p = seed_robot.parameters.copy()
+    # proximal1 (body 0): moments (1, 1, 3) e-3 about its centre: PSD, but 1 + 1 < 3
+    com = link_parameters(seed_robot.model)[0].com
+    p[:10] = pin.Inertia(0.3, com, np.diag([1e-3, 1e-3, 3e-3])).toDynamicParameters()
+    problems = physical_consistency(seed_robot.model, p)
+    assert len(problems) == 1
+    assert problems[0].startswith("proximal1:")
+    assert "triangle" in problems[0]
+    with pytest.raises(InvalidInputError, match="proximal1"):
+        seed_robot.with_parameters(p)
+    with pytest.raises(InvalidInputError, match="proximal1"):
+        perturb_parameters(seed_robot.model, p, relative_error=0.1)
+    with pytest.raises(InvalidInputError, match="proximal1"):
+        AdaptiveHybridController(seed_robot, paper_trajectory(), p)
+    p = seed_robot.parameters.copy()
+    p[-1] = -1e-3
+    assert any("armature" in msg for msg in physical_consistency(seed_robot.model, p))
+
+
+def test_lamina_bodies_are_physical():
+    """The planar platform of 3rrr is a lamina (singular pseudo-inertia): physical."""
+    import pcontrol
+
+    robot = pcontrol.load_robot("3rrr")
+    assert physical_consistency(robot.model, robot.parameters) == []
+    assert physical_consistency(robot.model, perturb_parameters(robot.model, seed=1)) == []
