@@ -154,3 +154,16 @@ def test_step_update_and_option_validation(seed_robot, physical):
         seed_robot, traj, p0, parameter_geometry="physical", adaptation=0.0
     )
     assert not off.adapting
+
+
+def test_projection_is_the_nearest_point(physical, rng):
+    """Optimality: from Pi(x), any step towards x leaves the set (else a nearer point
+    would exist); together with the projection theorem above this pins Pi down."""
+    ctrl, metric, p0 = physical
+    n_b = ctrl.robot.model.njoints - 1
+    for _ in range(20):
+        x = random_outside(rng, p0, n_b)
+        if metric.inside(x):
+            continue
+        px = metric.project(x.copy())
+        assert not metric.inside(px + 1e-6 * (x - px), tolerance=0.0)
