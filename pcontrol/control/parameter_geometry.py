@@ -283,15 +283,12 @@ class PhysicalMetric:
         np.maximum(arm, 0.0, out=arm)
         return p
 
-    def inside(self, p: np.ndarray, tolerance: float = 1e-12) -> bool:
-        """Whether p lies in the physical set (to a relative tolerance)."""
+    def inside(self, p: np.ndarray, tolerance: float = _ROUNDING) -> bool:
+        """Whether p lies in the physical set (eigenvalues of K to ``tolerance``)."""
         nb = self._nb
         K = self._W_inv_half @ pseudo_inertia(p[: 10 * nb].reshape(nb, 10)) @ self._W_inv_half
         lam = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, -1, -2)))
-        scale = np.maximum(1.0, lam[:, -1])
-        return bool(
-            np.all(lam[:, 0] >= self.margins - tolerance * scale) and np.all(p[10 * nb :] >= 0.0)
-        )
+        return bool(np.all(lam[:, 0] >= self.margins - tolerance) and np.all(p[10 * nb :] >= 0))
 
     def energy(self, p_err: np.ndarray) -> float:
         r""":math:`\tfrac12\tilde p^T\Gamma\tilde p` by blocks (NaN when adaptation is off)."""

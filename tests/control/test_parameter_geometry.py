@@ -166,4 +166,5 @@ def test_projection_is_the_nearest_point(physical, rng):
         if metric.inside(x):
             continue
         px = metric.project(x.copy())
-        assert not metric.inside(px + 1e-6 * (x - px), tolerance=0.0)
+        # a short step (the clipped eigenvalues of K(x) are between -1e3 and -1e-2 here)
+        assert not metric.inside(px + 1e-7 * (x - px), tolerance=0.0)
