@@ -67,7 +67,8 @@ def _cvxpy():
         import cvxpy
     except ImportError:
         raise SolverNotInstalledError(
-            "the physical fit needs cvxpy with an SDP solver (Clarabel or SCS)",
+            "the physical fit needs cvxpy with an SDP solver (Clarabel or SCS): "
+            'pip install "pcontrol[identification]"',
             solver="cvxpy",
             installed=(),
             install='pip install "pcontrol[identification]"',
