@@ -19,6 +19,8 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
 * :mod:`pcontrol.control`: :class:`AdaptiveHybridController` (the paper's law),
   :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`;
 * :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
+* :mod:`pcontrol.identification`: :func:`identify` (base parameters and a physical fit
+  from logged runs), :func:`fourier_excitation`;
 * :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`;
 * :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
   the command line.
@@ -30,6 +32,7 @@ from .control import (
     ControlOutput,
     ForceLaw,
     Lyapunov,
+    PhysicalGeometry,
     default_parameter_bounds,
 )
 from .distribution import (
@@ -54,6 +57,7 @@ from .errors import (
     SolverNotInstalledError,
     UnknownNameError,
 )
+from .identification import IdentificationResult, fourier_excitation, identify
 from .model import (
     AssemblyResult,
     CompatibilityResult,
@@ -71,6 +75,7 @@ from .model import (
     parameter_scales,
     parameters_from_links,
     perturb_parameters,
+    physical_consistency,
 )
 from .robots import bundled_robots, load_robot
 from .simulation import Faults, SimulationResult, Simulator, check_reference
@@ -93,6 +98,7 @@ __all__ = [
     "Faults",
     "ForceLaw",
     "ForwardDynamics",
+    "IdentificationResult",
     "InPlaceOSQP",
     "InvalidInputError",
     "LinkParameters",
@@ -101,6 +107,7 @@ __all__ = [
     "Lyapunov",
     "MinimumNorm",
     "PControlError",
+    "PhysicalGeometry",
     "PinocchioConstraintSolver",
     "Polynomial",
     "QuadraticProgram",
@@ -124,6 +131,8 @@ __all__ = [
     "constraint_dynamics",
     "default_parameter_bounds",
     "forward_dynamics",
+    "fourier_excitation",
+    "identify",
     "link_parameters",
     "load_robot",
     "make_distributor",
@@ -131,4 +140,5 @@ __all__ = [
     "parameter_scales",
     "parameters_from_links",
     "perturb_parameters",
+    "physical_consistency",
 ]

@@ -82,3 +82,11 @@ def test_sweep_quick(tmp_path, executor):
     assert {cell["error"] for cell in data["cells"]} == {"+-10 %", "+-30 %"}
     # the same seeds give the same runs whatever the executor
     assert sorted(r["rms_error_rad"] for r in data["runs"])[0] > 0
+
+
+def test_identification_quick(tmp_path):
+    data = run_quick("identification", tmp_path)
+    rows = {(r["reference"], r["noise"], r["form"]): r for r in data["rows"]}
+    exact = rows[("paper (5, 8 rad/s)", "0", "energy, 10 periods")]
+    assert exact["error_median"] < 1e-6
+    assert all(r["physical_fit_ok"] == "passes" for r in data["rows"])

@@ -4,13 +4,16 @@ It holds the shared step pipeline (:mod:`~pcontrol.control.base`: state, singula
 policy, motion law, force law, redistribution, :class:`ControlOutput`), the adaptive law
 (:class:`AdaptiveHybridController`, the paper's (21), (22), (28), its Lyapunov function
 (29)), the computed-torque baseline (:class:`ComputedTorqueController`) and the force law
-(:class:`ForceLaw`, the paper's (23)). It may import the model and distribution layers and
-pcontrol's foundation modules, nothing above them (not the simulator).
+(:class:`ForceLaw`, the paper's (23)), and the physical parameter geometry of the
+adaptation (:mod:`~pcontrol.control.parameter_geometry`, :class:`PhysicalGeometry`). It
+may import the model and distribution layers and pcontrol's foundation modules, nothing
+above them (not the simulator).
 """
 
 from .adaptive import (
     DEFAULT_ADAPTATION,
     DEFAULT_DAMPING_RATE,
+    PARAMETER_GEOMETRIES,
     AdaptiveHybridController,
     Lyapunov,
     default_parameter_bounds,
@@ -18,10 +21,12 @@ from .adaptive import (
 from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, HybridControllerBase
 from .computed_torque import ComputedTorqueController
 from .force_law import ForceLaw
+from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 
 __all__ = [
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "PARAMETER_GEOMETRIES",
     "SINGULARITY_POLICIES",
     "AdaptiveHybridController",
     "ComputedTorqueController",
@@ -30,5 +35,7 @@ __all__ = [
     "ForceLaw",
     "HybridControllerBase",
     "Lyapunov",
+    "PhysicalGeometry",
+    "PhysicalMetric",
     "default_parameter_bounds",
 ]

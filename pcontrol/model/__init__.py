@@ -6,7 +6,8 @@ closures, actuation, limits, independent coordinates; immutable), the closure ki
 assembly (:mod:`~pcontrol.model.assembly`), the working state at one (q, v)
 (:class:`State`: J, Jdot, M, C, N, the projector, the reduced dynamics, the regressor),
 forward dynamics (:mod:`~pcontrol.model.dynamics`), the dynamic parameters
-(:mod:`~pcontrol.model.parameters`) and the readers of robot description files (URDF with
+(:mod:`~pcontrol.model.parameters`; the one physical check, the pseudo-inertia test of
+:mod:`~pcontrol.model.inertia`) and the readers of robot description files (URDF with
 pcontrol's loop specification, MJCF: :mod:`~pcontrol.model.loading`). It may import
 pinocchio, numpy, scipy, lxml and pcontrol's foundation modules (:mod:`pcontrol.errors`,
 :mod:`pcontrol.validation`, :mod:`pcontrol.trajectory`), nothing above them.
@@ -28,6 +29,7 @@ from .parameters import (
     parameter_scales,
     parameters_from_links,
     perturb_parameters,
+    physical_consistency,
 )
 from .robot import Robot
 from .singularity import Conditioning, SingularityThresholds
@@ -52,5 +54,6 @@ __all__ = [
     "parameter_scales",
     "parameters_from_links",
     "perturb_parameters",
+    "physical_consistency",
     "read_robot",
 ]
