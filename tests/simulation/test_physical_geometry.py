@@ -102,3 +102,18 @@ def test_stewart_with_real_actuator_inertia(tmp_path):
     assert err["physical"].max() < 0.1 * amplitude
     assert last < 0.2 * first
     assert all(physical_consistency(robot.model, p) == [] for p in runs["physical"].p_hat)
+
+
+def test_the_box_law_leaves_the_physical_set(seed_robot):
+    """Why the geometry exists: the box keeps signs only, and a thin rod's Izz adapted
+    down breaks the triangle inequality (measured: 96 of the 101 steps of 1 s)."""
+    wrong = perturb_parameters(seed_robot.model, relative_error=0.1)
+    runs = {}
+    for geometry in ("box", "physical"):
+        ctrl = AdaptiveHybridController(
+            seed_robot, paper_trajectory(), wrong, parameter_geometry=geometry
+        )
+        res = Simulator(seed_robot, ctrl).run(1.0)
+        runs[geometry] = sum(bool(physical_consistency(seed_robot.model, p)) for p in res.p_hat)
+    assert runs["box"] > 50
+    assert runs["physical"] == 0
