@@ -2,10 +2,13 @@ r"""The paper's adaptive hybrid position/force controller (sections 3-4).
 
 The motion law (21), (22) in the Slotine-Li form of ``docs/formulation.md``, the
 adaptation (28) (explicit Euler at the sampling period, then projected onto parameter
-bounds) and the Lyapunov function (29) with P1, P2 from (30)-(31).
+bounds, or with ``parameter_geometry="physical"`` onto the pseudo-inertia LMIs in the
+natural metric: :mod:`pcontrol.control.parameter_geometry`) and the Lyapunov function (29)
+with P1, P2 from (30)-(31).
 
 Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
-:mod:`pcontrol.model`, :mod:`pcontrol.control.base`.
+:mod:`pcontrol.model`, :mod:`pcontrol.control.base`,
+:mod:`pcontrol.control.parameter_geometry`.
 """
 
 from __future__ import annotations
