@@ -31,10 +31,11 @@ def main() -> None:
     duration = 2.0 if args.quick else 10.0
     robot = pcontrol.load_robot("redundant_2dof")
     theta0 = robot.state(robot.home).theta
-    references = {
-        "paper (5, 8 rad/s)": pcontrol.paper_trajectory(),
-        "Fourier (5 x 2 rad/s)": fourier_excitation(theta0, 0.2, harmonics=5, base_frequency=2.0),
-    }
+    references = {"paper (5, 8 rad/s)": pcontrol.paper_trajectory()}
+    if not args.quick:
+        references["Fourier (5 x 2 rad/s)"] = fourier_excitation(
+            theta0, 0.2, harmonics=5, base_frequency=2.0
+        )
     noises = (0.0, 1e-4) if args.quick else (0.0, 1e-5, 1e-4)
     forms = [("energy", 10), ("energy", 1), ("dynamic", None)]
     truth = robot.parameters
