@@ -49,7 +49,10 @@ PARAMETER_GEOMETRIES = ("box", "physical")
 
 
 def default_parameter_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds that keep estimates physical: masses, diagonal inertias, armatures >= 0.
+    """Bounds that keep estimates sign-correct: masses, diagonal inertias, armatures >= 0.
+
+    Not fully physical (a thin rod can break the triangle inequality inside them): for
+    estimates that stay rigid bodies use ``parameter_geometry="physical"``.
 
     Returns ``(lower, upper)`` (n_p,) with 0 as the lower bound of each body's mass and of
     its Ixx, Iyy, Izz (about the joint origin, always >= 0 for a real body) and of every
