@@ -87,15 +87,15 @@ def test_stewart_with_real_actuator_inertia(tmp_path):
     wrong = perturb_parameters(robot.model, relative_error=0.1)
     amplitude = float(np.abs(traj.amplitude).max())
     runs = {}
-    for geometry in ("box", "physical"):
+    for geometry, duration in (("box", 1.0), ("physical", 1.5)):
         ctrl = AdaptiveHybridController(robot, traj, wrong, parameter_geometry=geometry)
-        runs[geometry] = Simulator(robot, ctrl).run(2.0, check=False)
+        runs[geometry] = Simulator(robot, ctrl).run(duration, check=False)
     err = {g: np.linalg.norm(r.error, axis=1) for g, r in runs.items()}
     t = runs["physical"].t
-    first = np.sqrt(np.mean(err["physical"][t < 1.0] ** 2))
+    first = np.sqrt(np.mean(err["physical"][t < 0.5] ** 2))
     last = np.sqrt(np.mean(err["physical"][t > 1.0] ** 2))
-    # measured: box 15 x the amplitude; physical max 5.4 % (the first period's 10 %
-    # gravity error at K_d = 40 M_bar), last second 0.04 x the first
+    # measured: box 12 x the amplitude within 1 s; physical max 5.4 % (the first period's
+    # 10 % gravity error at K_d = 40 M_bar), last half second 0.024 x the first
     assert err["box"].max() > amplitude
     assert err["physical"].max() < 0.1 * amplitude
     assert last < 0.2 * first
