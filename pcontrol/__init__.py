@@ -21,6 +21,8 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
   :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`, :func:`inverse_dynamics`
   (the exact closed-chain inverse dynamics, redistributed);
 * :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
+* :mod:`pcontrol.identification`: :func:`identify` (base parameters and a physical fit
+  from logged runs), :func:`fourier_excitation`;
 * :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`,
   :class:`MujocoPlant` (optional MuJoCo);
 * :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
@@ -34,6 +36,7 @@ from .control import (
     ForceLaw,
     InverseDynamics,
     Lyapunov,
+    PhysicalGeometry,
     default_parameter_bounds,
     inverse_dynamics,
 )
@@ -61,6 +64,7 @@ from .errors import (
     SolverNotInstalledError,
     UnknownNameError,
 )
+from .identification import IdentificationResult, fourier_excitation, identify
 from .model import (
     AssemblyResult,
     CompatibilityResult,
@@ -83,6 +87,7 @@ from .model import (
     parameter_scales,
     parameters_from_links,
     perturb_parameters,
+    physical_consistency,
 )
 from .robots import bundled_robots, load_robot
 from .simulation import Faults, MujocoPlant, SimulationResult, Simulator, check_reference
@@ -113,6 +118,7 @@ __all__ = [
     "Faults",
     "ForceLaw",
     "ForwardDynamics",
+    "IdentificationResult",
     "InPlaceOSQP",
     "InvalidInputError",
     "InverseDynamics",
@@ -124,6 +130,7 @@ __all__ = [
     "MujocoPlant",
     "OutputError",
     "PControlError",
+    "PhysicalGeometry",
     "PinocchioConstraintSolver",
     "Polynomial",
     "PoseSample",
@@ -153,6 +160,8 @@ __all__ = [
     "constraint_dynamics",
     "default_parameter_bounds",
     "forward_dynamics",
+    "fourier_excitation",
+    "identify",
     "inverse_dynamics",
     "link_parameters",
     "load_robot",
@@ -161,4 +170,5 @@ __all__ = [
     "parameter_scales",
     "parameters_from_links",
     "perturb_parameters",
+    "physical_consistency",
 ]

@@ -4,15 +4,17 @@ It holds the shared step pipeline (:mod:`~pcontrol.control.base`: state, singula
 policy, motion law, force law, redistribution, :class:`ControlOutput`), the adaptive law
 (:class:`AdaptiveHybridController`, the paper's (21), (22), (28), its Lyapunov function
 (29)), the computed-torque baseline (:class:`ComputedTorqueController`), the force law
-(:class:`ForceLaw`, the paper's (23)) and the exact closed-chain inverse dynamics
-redistributed onto the actuators (:func:`inverse_dynamics`). It may import the model and
-distribution layers and pcontrol's foundation modules, nothing above them (not the
-simulator).
+(:class:`ForceLaw`, the paper's (23)), the physical parameter geometry of the adaptation
+(:mod:`~pcontrol.control.parameter_geometry`, :class:`PhysicalGeometry`) and the exact
+closed-chain inverse dynamics redistributed onto the actuators (:func:`inverse_dynamics`).
+It may import the model and distribution layers and pcontrol's foundation modules, nothing
+above them (not the simulator).
 """
 
 from .adaptive import (
     DEFAULT_ADAPTATION,
     DEFAULT_DAMPING_RATE,
+    PARAMETER_GEOMETRIES,
     AdaptiveHybridController,
     Lyapunov,
     default_parameter_bounds,
@@ -21,10 +23,12 @@ from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, Hybrid
 from .computed_torque import ComputedTorqueController
 from .force_law import ForceLaw
 from .inverse_dynamics import InverseDynamics, inverse_dynamics
+from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 
 __all__ = [
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "PARAMETER_GEOMETRIES",
     "SINGULARITY_POLICIES",
     "AdaptiveHybridController",
     "ComputedTorqueController",
@@ -34,6 +38,8 @@ __all__ = [
     "HybridControllerBase",
     "InverseDynamics",
     "Lyapunov",
+    "PhysicalGeometry",
+    "PhysicalMetric",
     "default_parameter_bounds",
     "inverse_dynamics",
 ]

@@ -8,7 +8,8 @@ assembly (:mod:`~pcontrol.model.assembly`), the working state at one (q, v)
 task-space references (:class:`TaskSpaceTrajectory`: a frame's pose, :class:`PoseTrajectory`,
 through the closed chain's inverse kinematics), the MJCF export (:func:`write_mjcf`),
 forward dynamics (:mod:`~pcontrol.model.dynamics`), the dynamic parameters
-(:mod:`~pcontrol.model.parameters`) and the readers of robot description files (URDF with
+(:mod:`~pcontrol.model.parameters`; the one physical check, the pseudo-inertia test of
+:mod:`~pcontrol.model.inertia`) and the readers of robot description files (URDF with
 pcontrol's loop specification, MJCF: :mod:`~pcontrol.model.loading`). It may import
 pinocchio, numpy, scipy, lxml and pcontrol's foundation modules (:mod:`pcontrol.errors`,
 :mod:`pcontrol.validation`, :mod:`pcontrol.trajectory`), nothing above them.
@@ -31,6 +32,7 @@ from .parameters import (
     parameter_scales,
     parameters_from_links,
     perturb_parameters,
+    physical_consistency,
 )
 from .pose_trajectory import PoseSample, PoseTrajectory
 from .robot import Robot
@@ -63,6 +65,7 @@ __all__ = [
     "parameter_scales",
     "parameters_from_links",
     "perturb_parameters",
+    "physical_consistency",
     "read_robot",
     "write_mjcf",
 ]
