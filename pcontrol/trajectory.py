@@ -49,7 +49,11 @@ class ReferenceSample(NamedTuple):
 
 @runtime_checkable
 class Trajectory(Protocol):
-    """Anything that maps a time [s] to a :class:`ReferenceSample` of size :attr:`size`."""
+    """Anything that maps a time [s] to a :class:`ReferenceSample` of size :attr:`size`.
+
+    Attributes:
+        size: Number of coordinates of each sample (the robot's m).
+    """
 
     size: int
 

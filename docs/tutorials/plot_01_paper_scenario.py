@@ -1,0 +1,10 @@
+"""
+The paper's scenario
+====================
+
+placeholder
+"""
+
+import pcontrol
+
+print(pcontrol.load_robot("redundant_2dof"))
