@@ -33,7 +33,7 @@ import pcontrol  # noqa: E402
 
 project = "pcontrol"
 author = "pcontrol developers"
-copyright = "pcontrol developers"  # noqa: A001
+copyright = "pcontrol developers"
 release = pcontrol.__version__
 version = release
 

@@ -85,9 +85,9 @@ def _data_module(name: str) -> str | None:
     best = None
     for modname in modules():
         module = importlib.import_module(modname)
-        if name in getattr(module, "__all__", ()) and getattr(module, name, None) is value:
-            if best is None or modname.count(".") > best.count("."):
-                best = modname
+        listed = name in getattr(module, "__all__", ()) and getattr(module, name, None) is value
+        if listed and (best is None or modname.count(".") > best.count(".")):
+            best = modname
     return best
 
 
@@ -198,9 +198,7 @@ def module_page(modname: str, canonical: dict[str, str]) -> str:
     if links:
         lines += ["Public names documented elsewhere:", ""]
         for name, target, obj in links:
-            role = "func" if _kind(obj) == "function" else "data" if _kind(obj) == "data" else "class"
-            if role == "class" and _kind(obj) == "exception":
-                role = "exc"
+            role = {"function": "func", "data": "data", "exception": "exc"}.get(_kind(obj), "class")
             lines.append(f"* :py:{role}:`{name} <{target}>`")
         lines.append("")
     for name, obj in documented:

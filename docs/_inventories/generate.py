@@ -95,6 +95,7 @@ _STDLIB = (
 
 
 def python_entries() -> list[Entry]:
+    """Python's builtins and the standard-library modules pcontrol's docs meet."""
     out: list[Entry] = [("None", "py:data", "library/constants.html#None")]
     out += [(n, "py:data", f"library/constants.html#{n}") for n in ("True", "False", "Ellipsis")]
     for name in dir(builtins):
@@ -139,6 +140,7 @@ _NUMPY_MODULES = {
 
 
 def numpy_entries() -> list[Entry]:
+    """numpy's top level, ``ndarray``, ``linalg``, ``random`` and ``typing``."""
     import numpy as np
 
     out: list[Entry] = []
@@ -196,6 +198,7 @@ _SCIPY_MODULES = (
 
 
 def scipy_entries() -> list[Entry]:
+    """The scipy subpackages pcontrol uses, their functions, classes and methods."""
     out: list[Entry] = [("scipy", "py:module", "reference/index.html#module-scipy")]
     for modname in _SCIPY_MODULES:
         module = importlib.import_module(modname)
@@ -229,6 +232,7 @@ _PINOCCHIO_STRUCTS = {
 
 
 def pinocchio_entries() -> list[Entry]:
+    """Every public name of ``pinocchio`` (Doxygen pages: see the module docstring)."""
     import pinocchio as pin
 
     namespace = "namespacepinocchio.html"
@@ -261,6 +265,7 @@ _QPSOLVERS_PAGES = {
 
 
 def qpsolvers_entries() -> list[Entry]:
+    """qpsolvers' solve functions, problem and solution classes, solver modules."""
     import qpsolvers
 
     out: list[Entry] = [("qpsolvers", "py:module", "index.html#module-qpsolvers")]
@@ -283,6 +288,7 @@ def qpsolvers_entries() -> list[Entry]:
 
 
 def lxml_entries() -> list[Entry]:
+    """``lxml.etree`` (its API pages are Sphinx-generated per module)."""
     import lxml.etree
 
     page = "lxml.etree.html"

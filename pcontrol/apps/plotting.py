@@ -1,31 +1,49 @@
-"""Figures of simulation runs and drawings of the mechanism (matplotlib, no screen needed).
+r"""Figures of simulation runs (matplotlib, no screen needed).
 
-:func:`draw_mechanism` draws any robot's open tree (links between joint origins, the loop
-closure frames, the base pivots) projected on a plane; the other functions draw the time
-series of :class:`~pcontrol.SimulationResult` runs. Every function takes an optional
-``ax`` and returns the figure, so users can compose their own.
+Every function takes the runs (:class:`~pcontrol.SimulationResult`) and a PNG path, and
+returns the path written, or the :class:`~matplotlib.figure.Figure` itself when the path is
+``None`` (to compose or inspect it). Runs whose curves coincide (for instance the three
+redistributions of the paper's scenario, whose limits are inactive) are drawn once and
+labelled as such (:func:`~pcontrol.apps.figure_tools.group_identical`); legends are outside
+the data; every axis says its unit.
+
+The drawings of the mechanism are :mod:`pcontrol.apps.mechanism_plots`, the benchmarks'
+figures :mod:`pcontrol.apps.benchmark_plots`; both are re-exported here. Imports: numpy,
+matplotlib, the model, robots and simulation layers.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import textwrap
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
-import pinocchio as pin
+from matplotlib.figure import Figure
 
+from ..control import ForceLaw
+from ..errors import InvalidInputError, PControlError
 from ..model import Robot
+from ..robots import load_robot
 from ..simulation import SimulationResult
+from .benchmark_plots import plot_benchmark_distribution, plot_benchmark_scaling
+from .figure_tools import figure, finish, group_identical, outside_legend, run_name
+from .mechanism_plots import (
+    draw_mechanism,
+    end_effector_frame,
+    save_animation,
+    save_mechanism_snapshots,
+)
 
 __all__ = [
+    "closure_force_names",
+    "closure_force_parts",
     "draw_mechanism",
     "end_effector_frame",
     "moving_rms",
+    "plot_benchmark_distribution",
+    "plot_benchmark_scaling",
     "plot_constraint_forces",
     "plot_errors",
     "plot_lyapunov",
@@ -36,213 +54,54 @@ __all__ = [
     "save_mechanism_snapshots",
 ]
 
-_PLANES = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+Desired = np.ndarray | Sequence[float] | Callable[[float], Any] | ForceLaw | None
 
 
-def end_effector_frame(robot: Robot) -> str:
-    """The frame to trace: ``end_effector`` if the model has it, else the first closure's frame1."""
-    if robot.model.existFrame("end_effector"):
-        return "end_effector"
-    return robot.closures[0].frame1
+# ---------------------------------------------------------------------- tracking (Fig. 3)
 
 
-def _segments(
-    robot: Robot, q: np.ndarray
-) -> tuple[list[tuple[np.ndarray, np.ndarray]], np.ndarray, list[np.ndarray]]:
-    model = robot.model
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, q)
-    joints = [np.array(data.oMi[j].translation) for j in range(model.njoints)]
-    segments = []
-    for j in range(1, model.njoints):
-        parent = model.parents[j]
-        if parent > 0:
-            segments.append((joints[parent], joints[j]))
-    tips = []
-    for closure in robot.closures:
-        for name in (closure.frame1, closure.frame2):
-            fid = model.getFrameId(name)
-            tip = np.array(data.oMf[fid].translation)
-            segments.append((joints[model.frames[fid].parentJoint], tip))
-            tips.append(tip)
-    return segments, np.array(joints[1:]), tips
-
-
-def draw_mechanism(
-    robot: Robot,
-    q: np.ndarray,
-    ax=None,
-    *,
-    plane: str = "xy",
-    color: str = "C0",
-    alpha: float = 1.0,
-    label: str | None = None,
-):
-    """Draw the robot at configuration q (nq,) projected on ``plane`` ("xy", "xz", "yz").
-
-    Links are lines between joint origins (and to the closure frames); actuated joints are
-    filled circles, passive ones hollow, base pivots triangles, closure points crosses.
-    """
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5, 5))
-    i, j = _PLANES[plane]
-    segments, joints, tips = _segments(robot, q)
-    for n, (a, b) in enumerate(segments):
-        ax.plot(
-            [a[i], b[i]],
-            [a[j], b[j]],
-            "-",
-            color=color,
-            lw=2,
-            alpha=alpha,
-            label=label if n == 0 else None,
-        )
-    model = robot.model
-    actuated = set(robot.actuated_joints)
-    for jid in range(1, model.njoints):
-        p = joints[jid - 1]
-        name = model.names[jid]
-        if model.parents[jid] == 0:
-            ax.plot(p[i], p[j], "^", color="k", ms=9, alpha=alpha)
-        ax.plot(
-            p[i],
-            p[j],
-            "o",
-            ms=6,
-            alpha=alpha,
-            mfc=color if name in actuated else "white",
-            mec=color,
-        )
-    for tip in tips:
-        ax.plot(tip[i], tip[j], "x", color="C3", ms=7, alpha=alpha)
-    ax.set_aspect("equal")
-    ax.set_xlabel(f"{plane[0]} [m]")
-    ax.set_ylabel(f"{plane[1]} [m]")
-    return ax.figure
-
-
-def _path(robot: Robot, q_series: np.ndarray, frame: str) -> np.ndarray:
-    data = robot.model.createData()
-    fid = robot.model.getFrameId(frame)
-    out = np.empty((len(q_series), 3))
-    for n, q in enumerate(q_series):
-        pin.framesForwardKinematics(robot.model, data, q)
-        out[n] = data.oMf[fid].translation
-    return out
-
-
-def save_mechanism_snapshots(
-    robot: Robot,
-    result: SimulationResult,
-    path: str | Path,
-    *,
-    instants: int = 5,
-    plane: str = "xy",
-) -> Path:
-    """The mechanism at several instants of a run, with the end-effector path."""
-    fig, ax = plt.subplots(figsize=(6.5, 6))
-    idx = np.linspace(0, len(result.t) - 1, instants).astype(int)
-    colors = plt.cm.viridis(np.linspace(0, 0.9, instants))
-    for c, n in zip(colors, idx, strict=True):
-        draw_mechanism(
-            robot,
-            result.q[n],
-            ax,
-            plane=plane,
-            color=c,
-            alpha=0.9,
-            label=f"t = {result.t[n]:.2f} s",
-        )
-    frame = end_effector_frame(robot)
-    path_xyz = _path(robot, result.q, frame)
-    i, j = _PLANES[plane]
-    ax.plot(path_xyz[:, i], path_xyz[:, j], "-", color="C3", lw=1, label=f"{frame} path")
-    ax.legend(fontsize=8, loc="best")
-    ax.set_title(f"{robot.name}: {result.controller} ({result.distribution})")
-    fig.tight_layout()
-    return _save(fig, path)
-
-
-def save_animation(
-    robot: Robot, result: SimulationResult, path: str | Path, *, fps: int = 20, plane: str = "xy"
-) -> Path:
-    """An animated GIF of a run (Pillow writer)."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
-
-    fig, ax = plt.subplots(figsize=(5, 5))
-    frame = end_effector_frame(robot)
-    path_xyz = _path(robot, result.q, frame)
-    i, j = _PLANES[plane]
-    span = np.concatenate(
-        [_segments(robot, q)[1] for q in result.q[:: max(1, len(result.q) // 20)]]
-    )
-    lo, hi = span.min(axis=0) - 0.1, span.max(axis=0) + 0.1
-    step = max(1, round(len(result.t) / (fps * (result.t[-1] - result.t[0] + 1e-12))))
-    frames = list(range(0, len(result.t), step))
-
-    def update(n):
-        ax.clear()
-        draw_mechanism(robot, result.q[n], ax, plane=plane)
-        ax.plot(path_xyz[: n + 1, i], path_xyz[: n + 1, j], "-", color="C3", lw=1)
-        ax.set_xlim(lo[i], hi[i])
-        ax.set_ylim(lo[j], hi[j])
-        ax.set_title(f"t = {result.t[n]:.2f} s")
-        return []
-
-    anim = FuncAnimation(fig, update, frames=frames, blit=False)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(path, writer=PillowWriter(fps=fps))
-    plt.close(fig)
-    return path
-
-
-def _save(fig, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def _name(result: SimulationResult) -> str:
-    return f"{result.controller} / {result.distribution}"
+def _title(ax, text: str, width: int = 95) -> None:
+    ax.set_title(textwrap.fill(text, width), fontsize=9)
 
 
 def plot_position(
-    results: Sequence[SimulationResult], index: int, path: str | Path, *, title: str | None = None
-) -> Path:
-    """Desired (dotted) and actual (solid) independent coordinate ``index`` (the paper's Fig. 3)."""
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(results[0].t, results[0].theta_des[:, index], "k:", lw=2, label="desired")
-    for n, res in enumerate(results):
-        ax.plot(res.t, res.theta[:, index], "-", color=f"C{n}", lw=1.2, label=_name(res))
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(f"theta{index + 1} [rad]")
-    ax.set_title(title or f"Tracking of theta{index + 1}")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return _save(fig, path)
+    results: Sequence[SimulationResult],
+    index: int,
+    path: str | Path | None,
+    *,
+    title: str | None = None,
+) -> Path | Figure:
+    """Desired and actual independent coordinate ``index`` (the paper's Fig. 3), and the error.
 
+    The desired curve is drawn wide and pale under the actual ones; the tracking error
+    theta - theta_d, which is what tells the controllers apart, has its own axis below.
 
-def plot_constraint_forces(
-    result: SimulationResult, path: str | Path, desired: np.ndarray | None = None
-) -> Path:
-    """Closure forces lambda (each row) against the desired ones (the paper's Fig. 4)."""
-    fig, ax = plt.subplots(figsize=(8, 4))
-    k = result.multipliers.shape[1]
-    want = np.zeros(k) if desired is None else np.asarray(desired)
-    for c in range(k):
-        ax.plot(result.t, result.multipliers[:, c], color=f"C{c}", lw=1.2, label=f"lambda{c + 1}")
-        ax.axhline(want[c], color=f"C{c}", ls=":", lw=1)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("closure force [N]")
-    ax.set_title(f"Constraint forces: {_name(result)} (dotted: desired)")
-    ax.legend(fontsize=8, ncol=k)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return _save(fig, path)
+    Args:
+        results: The runs (same reference); coinciding runs are drawn once.
+        index: Which independent coordinate (0-based).
+        path: PNG to write, or None to return the figure.
+        title: Figure title (default: "Tracking of theta<index + 1>").
+    """
+    fig, axes = figure(2, 1, width=10.0, height=5.6, sharex=True, height_ratios=[3, 2])
+    top, bottom = axes[0, 0], axes[1, 0]
+    ref = results[0]
+    top.plot(
+        ref.t, ref.theta_des[:, index], "-", color="0.6", lw=5, alpha=0.6, label="desired", zorder=1
+    )
+    for n, group in enumerate(group_identical(results)):
+        res = group.first
+        top.plot(res.t, res.theta[:, index], "-", color=f"C{n}", lw=1.0, label=group.label)
+        bottom.plot(res.t, 1e3 * res.error[:, index], "-", color=f"C{n}", lw=0.9)
+    name = f"theta{index + 1}"
+    top.set_ylabel(f"{name} [rad]")
+    bottom.set_ylabel(f"{name} - {name}_d [mrad]")
+    bottom.axhline(0.0, color="0.6", lw=1)
+    bottom.set_xlabel("t [s]")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    top.set_title(title or f"Tracking of {name}", fontsize=11)
+    outside_legend(fig, top)
+    return finish(fig, path)
 
 
 def moving_rms(t: np.ndarray, x: np.ndarray, window: float = 1.0) -> np.ndarray:
@@ -254,77 +113,329 @@ def moving_rms(t: np.ndarray, x: np.ndarray, window: float = 1.0) -> np.ndarray:
     return np.sqrt((csum[1:] - csum[start]) / np.maximum(count, 1))
 
 
-def plot_errors(results: Sequence[SimulationResult], path: str | Path, window: float = 1.0) -> Path:
+def plot_errors(
+    results: Sequence[SimulationResult], path: str | Path | None, window: float = 1.0
+) -> Path | Figure:
     """Tracking errors of every run [mrad], and their moving RMS over ``window`` [s]."""
     m = results[0].theta.shape[1]
-    fig, axes = plt.subplots(m + 1, 1, figsize=(8, 2.4 * (m + 1)), sharex=True)
-    for c in range(m):
-        for n, res in enumerate(results):
-            axes[c].plot(res.t, 1e3 * res.error[:, c], color=f"C{n}", lw=0.8, label=_name(res))
-        axes[c].set_ylabel(f"e{c + 1} [mrad]")
-        axes[c].grid(alpha=0.3)
-    for n, res in enumerate(results):
+    fig, axes = figure(m + 1, 1, width=10.0, height=2.2 * (m + 1), sharex=True)
+    axes = axes[:, 0]
+    for n, group in enumerate(group_identical(results)):
+        res = group.first
+        for c in range(m):
+            axes[c].plot(
+                res.t,
+                1e3 * res.error[:, c],
+                color=f"C{n}",
+                lw=0.8,
+                label=group.label if c == 0 else None,
+            )
         axes[m].plot(res.t, 1e3 * moving_rms(res.t, res.error, window), color=f"C{n}", lw=1.2)
-    axes[m].set_ylabel(f"|e| RMS over {window:g} s [mrad]")
-    axes[m].grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
+    for c in range(m):
+        axes[c].set_ylabel(f"e{c + 1} [mrad]")
+    axes[m].set_ylabel(f"|e|, RMS over {window:g} s [mrad]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return _save(fig, path)
+    axes[0].set_title("Tracking errors e = theta - theta_d", fontsize=11)
+    outside_legend(fig, axes[0])
+    return finish(fig, path)
 
 
-def plot_torques(results: Sequence[SimulationResult], path: str | Path) -> Path:
-    """Actuator torques against their limits, one panel per actuator."""
+def plot_torques(results: Sequence[SimulationResult], path: str | Path | None) -> Path | Figure:
+    """Actuator torques against their limits (dashed), one panel per actuator."""
     n_a = results[0].tau_a.shape[1]
-    fig, axes = plt.subplots(n_a, 1, figsize=(8, 2.3 * n_a), sharex=True)
-    axes = np.atleast_1d(axes)
+    fig, axes = figure(n_a, 1, width=10.0, height=2.0 * n_a + 0.6, sharex=True)
+    axes = axes[:, 0]
+    for n, group in enumerate(group_identical(results)):
+        res = group.first
+        for c, ax in enumerate(axes):
+            ax.plot(
+                res.t, res.tau_a[:, c], color=f"C{n}", lw=1, label=group.label if c == 0 else None
+            )
+    res = results[0]
     for c, ax in enumerate(axes):
-        for n, res in enumerate(results):
-            ax.plot(res.t, res.tau_a[:, c], color=f"C{n}", lw=1, label=_name(res))
-        res = results[0]
         for bound in (res.torque_lower[c], res.torque_upper[c]):
             if np.isfinite(bound):
-                ax.axhline(bound, color="k", ls="--", lw=1)
+                ax.axhline(bound, color="k", ls="--", lw=1, label="limits" if c == 0 else None)
         ax.set_ylabel(f"tau{c + 1} [N m]")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return _save(fig, path)
+    axes[0].set_title("Actuator torques and their limits", fontsize=11)
+    outside_legend(fig, axes[0])
+    return finish(fig, path)
+
+
+# ---------------------------------------------------------------------- closure forces (Fig. 4)
+
+
+def closure_force_names(robot: Robot) -> list[str]:
+    """Name of each multiplier: ``"<closure>.<axis>"`` (``"loop12.x"``), in lambda's order."""
+    return [
+        f"{closure.name}.{axis}"
+        for closure, rows in zip(robot.closures, robot.closure_rows, strict=True)
+        for axis in rows
+    ]
+
+
+def _desired_series(desired: Desired, t: np.ndarray, k: int) -> np.ndarray:
+    if isinstance(desired, ForceLaw):
+        return np.array([desired.desired_at(float(s), k) for s in t])
+    if callable(desired):
+        return np.array([np.asarray(desired(float(s)), float).reshape(k) for s in t])
+    value = np.zeros(k) if desired is None else np.asarray(desired, float)
+    if value.shape != (k,):
+        raise InvalidInputError(
+            f"desired closure force must have shape ({k},), got {value.shape}",
+            name="desired",
+            expected=(k,),
+            received=value.shape,
+        )
+    return np.tile(value, (len(t), 1))
+
+
+def closure_force_parts(
+    robot: Robot, result: SimulationResult, desired: Desired = None
+) -> dict[str, np.ndarray]:
+    r"""Split the logged closure forces into their commandable and uncommandable parts.
+
+    At each sample the state is rebuilt from the logged q and lambda is projected on
+    :attr:`pcontrol.State.commandable_forces` (an orthonormal basis B of the closure forces
+    the actuators can change): the commandable part :math:`BB^T\lambda`, which the force
+    law acts on, and the rest :math:`(I - BB^T)\lambda`, the loops' reaction to the motion,
+    which no torque changes. The desired force is projected the same way.
+
+    Args:
+        robot: The robot of the run.
+        result: The run.
+        desired: lambda_d [N]: None (zero), a (k,) array, a function of time, or the
+            run's :class:`~pcontrol.ForceLaw`.
+
+    Returns:
+        ``"commandable"``, ``"uncommandable"``, ``"desired"`` (the full lambda_d) and
+        ``"desired_commandable"``, each (N, k) [N or N m].
+    """
+    k = result.multipliers.shape[1]
+    if k != robot.k:
+        raise InvalidInputError(
+            f"the run has {k} closure forces, the robot {robot.name!r} {robot.k}",
+            name="robot",
+            expected=robot.k,
+            received=k,
+        )
+    lam_d = _desired_series(desired, result.t, k)
+    commandable = np.empty_like(result.multipliers)
+    desired_c = np.empty_like(result.multipliers)
+    for n, q in enumerate(result.q):
+        basis = robot.state(q).commandable_forces
+        commandable[n] = basis @ (basis.T @ result.multipliers[n])
+        desired_c[n] = basis @ (basis.T @ lam_d[n])
+    return {
+        "commandable": commandable,
+        "uncommandable": result.multipliers - commandable,
+        "desired": lam_d,
+        "desired_commandable": desired_c,
+    }
+
+
+def _force_unit(names: Sequence[str]) -> str:
+    rotation = any(n.rsplit(".", 1)[-1].startswith("r") for n in names)
+    return "N, N m" if rotation else "N"
+
+
+def _robot_of(result: SimulationResult, robot: Robot | None) -> Robot:
+    if robot is not None:
+        return robot
+    try:
+        return load_robot(result.robot)
+    except PControlError as exc:
+        raise InvalidInputError(
+            f"cannot load the robot {result.robot!r} of this run by name ({exc}); pass robot=",
+            name="robot",
+            expected="a pcontrol.Robot",
+            received=result.robot,
+        ) from exc
+
+
+def plot_constraint_forces(
+    result: SimulationResult,
+    path: str | Path | None,
+    desired: Desired = None,
+    *,
+    robot: Robot | None = None,
+    tracking: SimulationResult | None = None,
+    tracking_desired: Desired = None,
+) -> Path | Figure:
+    """The closure forces as the paper's Fig. 4 means them: commandable part against desired.
+
+    Panel 1: the commandable part of each multiplier (solid) and of its desired value
+    (dotted), named by loop and axis; panel 2: the uncommandable part, which no torque
+    changes (labelled as such). With ``tracking``, a force-tracking run (a
+    :class:`~pcontrol.ForceLaw` with weight > 0 and a non-zero desired force): panel 3, its
+    commandable part against its desired one. (:func:`closure_force_parts` splits them.)
+
+    Args:
+        result: The main run (in the paper's scenario the force weight is 0: the force
+            error is only logged, nothing tracks lambda_d).
+        path: PNG to write, or None to return the figure.
+        desired: The main run's lambda_d [N] (default zero).
+        robot: The robot of the runs (default: loaded by the run's robot name).
+        tracking: A force-tracking run of the same robot.
+        tracking_desired: Its lambda_d: a (k,) array, a function of time, or its ForceLaw.
+    """
+    robot = _robot_of(result, robot)
+    names = closure_force_names(robot)
+    unit = _force_unit(names)
+    rows = 3 if tracking is not None else 2
+    fig, axes = figure(rows, 1, width=10.0, height=2.5 * rows + 0.6, sharex=True)
+    axes = axes[:, 0]
+    parts = closure_force_parts(robot, result, desired)
+    t = result.t
+    for c, name in enumerate(names):
+        color = f"C{c % 10}"
+        axes[0].plot(t, parts["commandable"][:, c], color=color, lw=1.2, label=f"lambda {name}")
+        axes[0].plot(t, parts["desired_commandable"][:, c], color=color, ls=":", lw=1.5)
+        axes[1].plot(t, parts["uncommandable"][:, c], color=color, lw=1.0)
+    rms = float(np.sqrt(np.mean(np.sum(parts["commandable"] ** 2, axis=1))))
+    weight = "force weight 0: lambda_d not tracked" if tracking is not None else ""
+    _title(
+        axes[0],
+        f"Commandable part of lambda (solid) and of lambda_d (dotted): {run_name(result)}, "
+        f"{rms:.2g} {unit.split(',')[0]} RMS" + (f"; {weight}" if weight else ""),
+    )
+    axes[0].set_ylabel(f"commandable [{unit}]")
+    _title(
+        axes[1], "Uncommandable part: the loops' reaction to the motion, which no torque changes"
+    )
+    axes[1].set_ylabel(f"uncommandable [{unit}]")
+    if tracking is not None:
+        tparts = closure_force_parts(robot, tracking, tracking_desired)
+        err = tparts["commandable"] - tparts["desired_commandable"]
+        err_rms = float(np.sqrt(np.mean(np.sum(err**2, axis=1))))
+        for c in range(len(names)):
+            color = f"C{c % 10}"
+            axes[2].plot(tracking.t, tparts["commandable"][:, c], color=color, lw=1.2)
+            axes[2].plot(
+                tracking.t, tparts["desired_commandable"][:, c], color=color, ls=":", lw=1.5
+            )
+        _title(
+            axes[2],
+            f"Force tracking ({run_name(tracking)}, force weight > 0): commandable part "
+            f"(solid) against its desired value (dotted), error {err_rms:.2g} "
+            f"{unit.split(',')[0]} RMS",
+        )
+        axes[2].set_ylabel(f"commandable [{unit}]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.axhline(0.0, color="0.7", lw=0.8)
+    axes[-1].set_xlabel("t [s]")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right upper", fontsize=8, title=f"r = {robot.r}")
+    return finish(fig, path)
+
+
+# ---------------------------------------------------------------------- parameters, Lyapunov
+
+
+def _parameter_groups(names: Sequence[str]) -> dict[str, list[int]]:
+    groups: dict[str, list[int]] = {}
+    for i, name in enumerate(names):
+        body, _, kind = name.rpartition(".")
+        key = "armatures" if kind == "armature" else body or "parameters"
+        groups.setdefault(key, []).append(i)
+    return groups
 
 
 def plot_parameters(
-    result: SimulationResult, path: str | Path, names: Sequence[str] | None = None
-) -> Path:
-    """Parameter estimates relative to the true values (nonzero true parameters only)."""
-    fig, ax = plt.subplots(figsize=(8, 4))
+    result: SimulationResult, path: str | Path | None, names: Sequence[str] | None = None
+) -> Path | Figure:
+    """Relative error of the parameter estimates, one panel per body (and one for armatures).
+
+    Only parameters whose true value is non-zero are drawn ((p_hat - p) / p [%]); each
+    line is named by its kind (m, mcx, Ixx, ..., or the joint of an armature), with the
+    same colour for the same kind in every panel.
+
+    Args:
+        result: The run (``p_hat`` over time, ``p_true``).
+        path: PNG to write, or None to return the figure.
+        names: The parameters' names, ``"<body>.<kind>"`` (``robot.parameter_names``);
+            default: groups of ten per body.
+    """
     true = result.p_true
-    idx = np.flatnonzero(np.abs(true) > 1e-12)
-    ratio = result.p_hat[:, idx] / true[idx]
-    for n, c in enumerate(idx):
-        ax.plot(result.t, ratio[:, n], lw=0.8, label=None if names is None else names[c])
-    ax.axhline(1.0, color="k", ls=":")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("estimate / true value")
-    ax.set_title(f"Parameter estimates ({len(idx)} nonzero parameters): {_name(result)}")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return _save(fig, path)
+    if names is None:
+        names = [f"body{i // 10 + 1}.p{i % 10 + 1}" for i in range(true.size)]
+    nonzero = np.abs(true) > 1e-12
+    groups = {
+        body: [i for i in idx if nonzero[i]]
+        for body, idx in _parameter_groups(names).items()
+        if any(nonzero[i] for i in idx)
+    }
+    cols = min(3, len(groups))
+    rows = -(-len(groups) // cols)
+    fig, axes = figure(rows, cols, width=11.0, height=2.3 * rows + 0.8, sharex=True, sharey=True)
+    kinds: dict[str, str] = {}
+    for ax, (body, idx) in zip(axes.flat, groups.items(), strict=False):
+        for i in idx:
+            kind = names[i].rpartition(".")[2] if body != "armatures" else names[i].split(".")[0]
+            color = kinds.setdefault(kind, f"C{len(kinds) % 10}")
+            error = 100.0 * (result.p_hat[:, i] - true[i]) / true[i]
+            ax.plot(result.t, error, color=color, lw=1.0, label=kind)
+        ax.axhline(0.0, color="k", lw=0.8, ls=":")
+        ax.set_title(body, fontsize=9)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0), borderaxespad=0.2)
+        ax.set_ylabel("(p_hat - p) / p [%]", fontsize=8)
+        ax.set_xlabel("t [s]", fontsize=8)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(groups) :]:
+        ax.set_visible(False)
+    fig.suptitle(
+        f"Parameter estimates, relative error per body ({int(nonzero.sum())} non-zero "
+        f"parameters): {run_name(result)}",
+        fontsize=11,
+    )
+    return finish(fig, path)
 
 
-def plot_lyapunov(results: Sequence[SimulationResult], path: str | Path) -> Path:
-    """The Lyapunov function (29) and its motion part over time (log scale)."""
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for n, res in enumerate(results):
-        if np.all(np.isnan(res.lyapunov)):
-            continue
-        ax.semilogy(res.t, res.lyapunov, color=f"C{n}", lw=1.2, label=f"V (29): {_name(res)}")
-        ax.semilogy(
-            res.t, res.lyapunov_motion, color=f"C{n}", ls="--", lw=1, label="r and p~ terms"
-        )
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("V")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return _save(fig, path)
+def plot_lyapunov(results: Sequence[SimulationResult], path: str | Path | None) -> Path | Figure:
+    r"""The Lyapunov function (29): its motion part [J] and the rest, on separate axes.
+
+    Top: :math:`V_\text{motion} = \tfrac12 r^T\bar M r + \tfrac12\tilde p^T\Gamma\tilde p`
+    [J], the energy that is non-increasing in continuous time (``docs/formulation.md``,
+    (29)); under the 10 ms zero-order hold it can rise slightly between samples (the
+    largest rise is given). Bottom: :math:`V - V_\text{motion} = \tfrac12e_m^TP_1e_m +
+    \tfrac12e_f^TP_2e_f` (P from (30)-(31) with Q = I, so rad² s and N² s³, not J). Its
+    bumps are not an artefact of the hold: they are the force filter's term, e_f
+    integrating the commandable closure force, which the paper's scenario leaves free
+    (force weight 0); without a force measurement they vanish, and the e_m term is four
+    orders of magnitude smaller.
+
+    Args:
+        results: Runs of the adaptive controller (others have no V and are skipped).
+        path: PNG to write, or None to return the figure.
+    """
+    fig, axes = figure(2, 1, width=10.0, height=5.8, sharex=True, height_ratios=[3, 2])
+    top, bottom = axes[0, 0], axes[1, 0]
+    rises = []
+    with_v = [r for r in results if not np.all(np.isnan(r.lyapunov))]
+    for n, group in enumerate(group_identical(with_v)):
+        res = group.first
+        top.plot(res.t, res.lyapunov_motion, color=f"C{n}", lw=1.2, label=group.label)
+        bottom.plot(res.t, res.lyapunov - res.lyapunov_motion, color=f"C{n}", lw=1.0)
+        rises.append(float(np.max(np.diff(res.lyapunov_motion), initial=0.0)))
+    top.set_ylabel("V_motion [J]")
+    bottom.set_ylabel("V - V_motion [rad² s, N² s³]")
+    bottom.set_xlabel("t [s]")
+    _title(
+        top,
+        "Motion part of V (29), 1/2 r'M_bar r + 1/2 p~'Gamma p~: non-increasing in continuous "
+        f"time; the hold's largest rise between samples {max(rises, default=0.0):.1e} J",
+    )
+    _title(
+        bottom,
+        "1/2 e_m'P1 e_m + 1/2 e_f'P2 e_f: the bumps are the force filter's term (e_f "
+        "integrates the commandable closure force, free when the force weight is 0)",
+    )
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    outside_legend(fig, top)
+    return finish(fig, path)
