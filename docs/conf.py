@@ -6,7 +6,7 @@ Build (warnings and broken cross-references are errors)::
     sphinx-build -W -n -b html docs docs/_build/html
 
 The build makes no network access: the intersphinx inventories of Python, numpy, scipy,
-Pinocchio, qpsolvers and lxml are files of this repository (``docs/_inventories/*.inv``, written
+Pinocchio, qpsolvers, lxml and matplotlib are files of this repository (``docs/_inventories/*.inv``, written
 by ``docs/_inventories/generate.py`` from the installed packages' public names and the
 projects' URL patterns), because CI and the development machines reach only package
 registries. The API reference (``docs/api/``) is generated at each build from
@@ -93,6 +93,7 @@ intersphinx_mapping = {
     ),
     "qpsolvers": ("https://qpsolvers.github.io/qpsolvers/", str(_INV / "qpsolvers.inv")),
     "lxml": ("https://lxml.de/apidoc/", str(_INV / "lxml.inv")),
+    "matplotlib": ("https://matplotlib.org/stable/api/", str(_INV / "matplotlib.inv")),
 }
 intersphinx_timeout = 1
 intersphinx_disabled_reftypes = ["std:doc"]

@@ -1,4 +1,6 @@
-"""Write the intersphinx inventories of Python, numpy, scipy, Pinocchio, qpsolvers and lxml.
+"""Write the intersphinx inventories of the projects that pcontrol's documentation links to.
+
+Python, numpy, scipy, Pinocchio, qpsolvers, lxml and matplotlib.
 
 The documentation is built without network access (CI and the development machines reach
 only package registries), so Sphinx cannot download the projects' ``objects.inv``. This
@@ -36,6 +38,7 @@ SCIPY_URL = "https://docs.scipy.org/doc/scipy/"
 PINOCCHIO_URL = "https://gepettoweb.laas.fr/doc/stack-of-tasks/pinocchio/master/doxygen-html/"
 QPSOLVERS_URL = "https://qpsolvers.github.io/qpsolvers/"
 LXML_URL = "https://lxml.de/apidoc/"
+MATPLOTLIB_URL = "https://matplotlib.org/stable/api/"
 
 Entry = tuple[str, str, str]  # (name, "domain:role", location relative to the URL)
 
@@ -303,6 +306,31 @@ def lxml_entries() -> list[Entry]:
     return out
 
 
+# ---------------------------------------------------------------------------- matplotlib
+
+_MATPLOTLIB_MODULES = {
+    "matplotlib.figure": "figure_api.html",
+    "matplotlib.axes": "axes_api.html",
+    "matplotlib.pyplot": "pyplot_summary.html",
+    "matplotlib.animation": "animation_api.html",
+}
+
+
+def matplotlib_entries() -> list[Entry]:
+    """The figure, axes, pyplot and animation modules (one generated page per name)."""
+    out: list[Entry] = [("matplotlib", "py:module", "matplotlib_configuration_api.html")]
+    for modname, page in _MATPLOTLIB_MODULES.items():
+        module = importlib.import_module(modname)
+        out.append((modname, "py:module", f"{page}#module-{modname}"))
+        for name in _public(module):
+            obj = getattr(module, name)
+            if inspect.ismodule(obj) or getattr(obj, "__module__", modname) != modname:
+                continue
+            full = f"{modname}.{name}"
+            out.append((full, _role(obj), f"_as_gen/{full}.html#{full}"))
+    return out
+
+
 def _version(name: str) -> str:
     from importlib.metadata import version
 
@@ -327,6 +355,9 @@ def main() -> None:
             HERE / "qpsolvers.inv", "qpsolvers", _version("qpsolvers"), qpsolvers_entries()
         ),
         "lxml.inv": write(HERE / "lxml.inv", "lxml", _version("lxml"), lxml_entries()),
+        "matplotlib.inv": write(
+            HERE / "matplotlib.inv", "Matplotlib", _version("matplotlib"), matplotlib_entries()
+        ),
     }
     for name, count in written.items():
         print(f"{name}: {count} entries")
