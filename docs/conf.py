@@ -6,13 +6,13 @@ Build (warnings and broken cross-references are errors)::
     sphinx-build -W -n -b html docs docs/_build/html
 
 The build makes no network access: the intersphinx inventories of Python, numpy, scipy,
-Pinocchio, qpsolvers, lxml and matplotlib are files of this repository (``docs/_inventories/*.inv``, written
-by ``docs/_inventories/generate.py`` from the installed packages' public names and the
-projects' URL patterns), because CI and the development machines reach only package
-registries. The API reference (``docs/api/``) is generated at each build from
-``pcontrol.__all__`` and the package's modules (``docs/_ext/pcontrol_docs.py``); the
-tutorials are the scripts of ``docs/tutorials/``, executed by sphinx-gallery (about a
-minute on 2 cores; ``PCONTROL_DOCS_SKIP_TUTORIALS=1`` skips running them).
+Pinocchio, qpsolvers, lxml and matplotlib are files of this repository
+(``docs/_inventories/*.inv``, written by ``docs/_inventories/generate.py`` from the
+installed packages' public names and the projects' URL patterns), because CI and the
+development machines reach only package registries. The API reference (``docs/api/``)
+is generated at each build from ``pcontrol.__all__`` and the package's modules
+(``docs/_ext/pcontrol_api.py``); the tutorials are the scripts of ``docs/tutorials/``,
+executed by sphinx-gallery (``PCONTROL_DOCS_SKIP_TUTORIALS=1`` skips running them).
 """
 
 from __future__ import annotations
