@@ -167,11 +167,15 @@ def escape_plain_text(app, what, name, obj, options, lines) -> None:
 
     pcontrol's docstrings write norms and absolute values as ``|J_a^T tau - u|`` for
     ``help()``; reStructuredText would read them as substitution references. Literals,
-    roles and ``::`` blocks are left alone.
+    roles and ``::`` blocks are left alone. ``docs/formulation.md`` (and the other
+    documents of ``docs/``) become links to their page.
     """
     literal_block = False
     block_indent = 0
     for n, line in enumerate(lines):
+        for page in ("formulation", "architecture", "notes"):  # the repository's documents
+            line = line.replace(f"``docs/{page}.md``", f":doc:`docs/{page}.md </{page}>`")
+        lines[n] = line
         stripped = line.lstrip()
         indent = len(line) - len(stripped)
         if literal_block:
