@@ -257,6 +257,27 @@ def _robot_of(result: SimulationResult, robot: Robot | None) -> Robot:
         ) from exc
 
 
+def _plot_unsplit(result: SimulationResult, path: str | Path | None, desired: Desired):
+    """Every multiplier against lambda_d, when the run's robot is not at hand."""
+    fig, axes = figure(1, 1, width=10.0, height=4.0)
+    ax = axes[0, 0]
+    lam_d = _desired_series(desired, result.t, result.multipliers.shape[1])
+    for c in range(result.multipliers.shape[1]):
+        ax.plot(result.t, result.multipliers[:, c], color=f"C{c % 10}", label=f"lambda{c + 1}")
+        ax.plot(result.t, lam_d[:, c], color=f"C{c % 10}", ls=":", lw=1.5)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("closure force [N]")
+    ax.grid(alpha=0.3)
+    _title(
+        ax,
+        f"Closure forces (solid) and lambda_d (dotted): {run_name(result)}. Not split into "
+        f"commandable and uncommandable parts: the robot {result.robot!r} could not be "
+        "loaded by name (pass robot=)",
+    )
+    outside_legend(fig, ax)
+    return finish(fig, path)
+
+
 def plot_constraint_forces(
     result: SimulationResult,
     path: str | Path | None,
@@ -279,11 +300,15 @@ def plot_constraint_forces(
             error is only logged, nothing tracks lambda_d).
         path: PNG to write, or None to return the figure.
         desired: The main run's lambda_d [N] (default zero).
-        robot: The robot of the runs (default: loaded by the run's robot name).
+        robot: The robot of the runs (default: loaded by the run's robot name; if that
+            fails, the multipliers are drawn unsplit and the title says why).
         tracking: A force-tracking run of the same robot.
         tracking_desired: Its lambda_d: a (k,) array, a function of time, or its ForceLaw.
     """
-    robot = _robot_of(result, robot)
+    try:
+        robot = _robot_of(result, robot)
+    except InvalidInputError:  # e.g. a robot loaded from a file: say why nothing is split
+        return _plot_unsplit(result, path, desired)
     names = closure_force_names(robot)
     unit = _force_unit(names)
     rows = 3 if tracking is not None else 2

@@ -201,10 +201,14 @@ def test_lyapunov_bumps_are_the_force_filter(runs):
     assert rest_blind.max() < 1e-2 * rest_measured.max()
 
 
-def test_unloadable_robot_asks_for_it(runs):
+def test_unloadable_robot_is_said(runs):
     main = runs["adaptive"][0]
     other = type(main)(**{**main.__dict__, "robot": "no_such_robot"})
-    with pytest.raises(pcontrol.InvalidInputError, match="robot="):
-        plotting.plot_constraint_forces(other, None)
+    fig = plotting.plot_constraint_forces(other, None)  # drawn unsplit, and says why
+    try:
+        assert "could not be loaded" in fig.axes[0].get_title()
+        assert len(fig.axes[0].get_lines()) == 2 * main.multipliers.shape[1]
+    finally:
+        plt.close(fig)
     with pytest.raises(pcontrol.InvalidInputError, match="shape"):
         plotting.closure_force_parts(runs["robot"], main, desired=[1.0, 2.0])
