@@ -154,10 +154,12 @@ def plot_torques(results: Sequence[SimulationResult], path: str | Path | None) -
                 res.t, res.tau_a[:, c], color=f"C{n}", lw=1, label=group.label if c == 0 else None
             )
     res = results[0]
+    labelled = False
     for c, ax in enumerate(axes):
         for bound in (res.torque_lower[c], res.torque_upper[c]):
             if np.isfinite(bound):
-                ax.axhline(bound, color="k", ls="--", lw=1, label="limits" if c == 0 else None)
+                ax.axhline(bound, color="k", ls="--", lw=1, label=None if labelled else "limits")
+                labelled = True
         ax.set_ylabel(f"tau{c + 1} [N m]")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
