@@ -43,6 +43,7 @@ extensions = [
     "sphinx.ext.napoleon",
     "sphinx.ext.intersphinx",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",  # MathJax served from _static: the pages' maths render offline
     "sphinx.ext.viewcode",
     "sphinx_autodoc_typehints",
     "myst_parser",
