@@ -19,11 +19,15 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
+# sphinx-autodoc-typehints calls an API that Sphinx 9 deprecates, once per docstring: not a
+# problem of these documents (Python warnings, not Sphinx warnings), only noise in the log
+warnings.filterwarnings("ignore", message=".*set_application.*")
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))

@@ -72,7 +72,7 @@ class PControlError(Exception):
         Args:
             prefix: Text put before the message (``"<prefix>: <message>"``).
             suffix: Text appended to the message.
-            **context: Attributes to set (and add to :attr:`context`).
+            **context: Attributes to set (and add to ``context``).
 
         Returns:
             The error itself, to be re-raised.

@@ -6,10 +6,10 @@ includes: :mod:`pcontrol.model.urdf`, :mod:`pcontrol.model.mjcf`), the variant a
 overrides applied, the robot built (its home pose assembled) and its reduced mass matrix
 checked. A plain description without loops (a URDF without ``pcontrol:closed_chain``,
 an MJCF without ``<connect>``) takes its closures and actuated joints from the caller.
-Without a home pose, pcontrol looks for an assembly itself (:mod:`pcontrol.model.
-default_home`) and says which one it chose (an :class:`~pcontrol.errors.
-AssemblyModeWarning`). Names of bundled robots are resolved one layer up, by
-:func:`pcontrol.load_robot` (:mod:`pcontrol.robots`).
+Without a home pose, pcontrol looks for an assembly itself
+(:mod:`pcontrol.model.default_home`) and says which one it chose (an
+:class:`~pcontrol.errors.AssemblyModeWarning`). Names of bundled robots are resolved one
+layer up, by :func:`pcontrol.load_robot` (:mod:`pcontrol.robots`).
 
 Imports: numpy, :mod:`pcontrol.errors` and the model modules :mod:`~pcontrol.model.urdf`,
 :mod:`~pcontrol.model.mjcf`, :mod:`~pcontrol.model.robot`, :mod:`~pcontrol.model.closures`,

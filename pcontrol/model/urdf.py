@@ -74,9 +74,10 @@ most once):
     after composition, which :func:`composed_urdf_text` (or
     :func:`pcontrol.robots.composed_urdf`) returns as plain text for any URDF tool.
 
-Before urdfdom and Pinocchio read the tree, pcontrol checks it (:mod:`pcontrol.model.
-urdf_checks`: numbers, structure, physical inertials); what urdfdom still prints is
-captured (:mod:`pcontrol.model.native`) and becomes the message of the error.
+Before urdfdom and Pinocchio read the tree, pcontrol checks it
+(:mod:`pcontrol.model.urdf_checks`: numbers, structure, physical inertials); what urdfdom
+still prints is captured (:mod:`pcontrol.model.native`) and becomes the message of the
+error.
 
 A URDF without ``pcontrol:closed_chain`` is a plain open tree: :func:`read_urdf` with
 ``require_chain=False`` reads it without loops, for closures given in code
