@@ -4,7 +4,7 @@ Every module of pcontrol is imported, and its imports are read from its source (
 level and inside functions; ``if TYPE_CHECKING:`` blocks are type hints, not imports).
 The layers, bottom to top (``docs/architecture.md``)::
 
-    foundation    errors, validation, trajectory
+    foundation    errors, validation, trajectory, kernels (compiled, imports nothing of pcontrol)
     model         distribution          (independent of each other)
     control       robots                (independent of each other)
     simulation
@@ -33,6 +33,7 @@ LAYERS = {
     "pcontrol.errors": 0,
     "pcontrol.validation": 0,
     "pcontrol.trajectory": 0,
+    "pcontrol.kernels": 0,
     "pcontrol.model": 1,
     "pcontrol.distribution": 1,
     "pcontrol.control": 2,
