@@ -17,6 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InvalidInputError
+from ..kernels.control import ADAPTIVE, clip_box
 from ..model import Robot
 from ..model.parameters import n_parameters, parameter_scales
 from ..trajectory import Trajectory
@@ -108,6 +109,9 @@ class AdaptiveHybridController(HybridControllerBase):
         singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``
             (:data:`SINGULARITY_POLICIES`).
         name: Name reported in results (default ``"adaptive_hybrid"``).
+        jit: Take the fused (compiled) step (default: yes unless ``PCONTROL_NO_JIT=1``);
+            False takes the plain-numpy reference path. Both give the same results to
+            rounding.
     """
 
     name = "adaptive_hybrid"
@@ -185,11 +189,20 @@ class AdaptiveHybridController(HybridControllerBase):
         self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
 
     def project(self, x: np.ndarray) -> np.ndarray:
-        """Project the estimates onto the parameter bounds."""
+        """Project the estimates onto the parameter bounds (in place; returns x).
+
+        Both paths (fused and reference) project here after every update.
+        """
         if self._bounds is not None:
             n_p = self._p0.size
-            np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
+            if self.jit:
+                clip_box(x[:n_p], self._bounds[0], self._bounds[1])
+            else:
+                np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
         return x
+
+    def _fused_law(self) -> int | None:
+        return ADAPTIVE if type(self)._motion is AdaptiveHybridController._motion else None
 
     def _motion(self, state, ref, p_hat, e_f, e_f_dot):
         theta, theta_dot = state.theta, state.theta_dot

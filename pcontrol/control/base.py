@@ -52,6 +52,7 @@ from ..distribution import (
     make_distributor,
 )
 from ..errors import InvalidInputError, PControlError, SingularityWarning
+from ..kernels import JIT_ENABLED
 from ..model import Conditioning, Robot, SingularityThresholds, State
 from ..model.parameters import n_parameters, physical_consistency
 from ..trajectory import ReferenceSample, Trajectory
@@ -180,9 +181,18 @@ class HybridControllerBase:
         singularity: SingularityThresholds | None = None,
         singularity_policy: str = "warn",
         name: str | None = None,
+        jit: bool | None = None,
     ) -> None:
         if name is not None:
             self.name = name
+        if jit and not JIT_ENABLED:
+            raise InvalidInputError(
+                "jit=True needs numba (a dependency of pcontrol) and PCONTROL_NO_JIT unset",
+                name="jit",
+                expected="numba available",
+                received=jit,
+            )
+        self.jit = JIT_ENABLED if jit is None else bool(jit)
         if singularity_policy not in SINGULARITY_POLICIES:
             raise InvalidInputError(
                 f"unknown singularity policy {singularity_policy!r}; valid: "
@@ -263,6 +273,7 @@ class HybridControllerBase:
             )
         self._x0 = np.concatenate([self._p0, np.zeros(k)])
         self._x = self._x0.copy()
+        self._fused: Any = None  # the compiled step, built at the first step
 
     # ------------------------------------------------------------------ internal state
     @property
@@ -325,10 +336,37 @@ class HybridControllerBase:
         Returns:
             The actuator torques and the step's diagnostics.
         """
+        if self.jit:
+            fused = self._fused
+            if fused is None:
+                fused = self._fused = self._make_fused()
+            if fused is not False:
+                out = fused.step(t, q, v, force)
+                if out is not None:
+                    return out
         state = self.cfg.robot.state(q, v, data=self.cfg.data)
         evaluation = self.evaluate(t, state, force, self._x)
         self._x = self.project(self._x + self.cfg.period * evaluation.x_dot)
         return evaluation.output
+
+    def _fused_law(self) -> int | None:
+        """The compiled law of this controller (None: only the reference path)."""
+        return None
+
+    def _make_fused(self) -> Any:
+        """The compiled step (:class:`~pcontrol.control.fused.FusedStep`), or False."""
+        law = self._fused_law()
+        if law is None:
+            return False
+        from .fused import FusedStep
+
+        return FusedStep(self, law)
+
+    def _output(
+        self, tau, u, gamma, status, residual, ref, e_m, r, e_f, p_hat, conditioning
+    ) -> ControlOutput:
+        """A :class:`ControlOutput` from the fused step's arrays (internal)."""
+        return ControlOutput(tau, u, gamma, status, residual, ref, e_m, r, e_f, p_hat, conditioning)
 
     def evaluate(
         self, t: float, state: State, force: np.ndarray | None, x: np.ndarray

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..kernels.control import COMPUTED_TORQUE
 from ..model import Robot
 from ..trajectory import Trajectory
 from ..validation import as_spd
@@ -53,6 +54,9 @@ class ComputedTorqueController(HybridControllerBase):
         super().__init__(robot, trajectory, parameters, **options)
         self.K_p = as_spd(K_p, robot.m, "K_p")
         self.K_v = as_spd(K_v, robot.m, "K_v")
+
+    def _fused_law(self) -> int | None:
+        return COMPUTED_TORQUE if type(self)._motion is ComputedTorqueController._motion else None
 
     def _motion(self, state, ref, p_hat, e_f, e_f_dot):
         e_m = state.theta - ref.position

@@ -6,6 +6,7 @@ Imports: numpy, scipy, osqp (on first use), :mod:`pcontrol.distribution.qp` and
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -85,26 +86,50 @@ class InPlaceOSQP(QuadraticProgram):
             np.concatenate([problem.u, problem.upper]),
         )
 
-    def __call__(self, problem: DistributionProblem) -> Distribution:
-        """Solve the redistribution QP, updating the solver in place (see the class)."""
-        if self._osqp is None or self._shape != (problem.n_a, problem.m):
-            self._setup(problem)
+    def solve_in_place(
+        self,
+        P_x: np.ndarray,
+        A_x: np.ndarray,
+        q: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        shape: tuple[int, int],
+        problem: Callable[[], DistributionProblem],
+    ) -> np.ndarray | None:
+        """Update OSQP with these numbers and solve; the solution x, or None on failure.
+
+        The numbers are the class's sparsity pattern (the upper triangle of H in CSC
+        order, the columns of [J_a^T; I]), q = c and the bounds; ``problem()`` gives the
+        problem when OSQP must be set up (first call, or another size). The compiled
+        step fills them in place (:func:`pcontrol.kernels.distribution.qp_arrays`).
+        """
+        if self._osqp is None or self._shape != shape:
+            self._setup(problem())
         else:
-            low, high = self._bounds(problem)
-            self._osqp.update(
-                Px=problem.hessian[self._p_rows, self._p_cols],
-                Ax=self._a_data(problem),
-                q=problem.gradient,
-                l=low,
-                u=high,
-            )
+            self._osqp.update(Px=P_x, Ax=A_x, q=q, l=low, u=high)
         try:
             res = self._osqp.solve(raise_error=False)
             solved = res.info.status_val in (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
             x = res.x if solved else None
-        except Exception:  # any solver error: handled as a failure below
+        except Exception:  # any solver error: handled as a failure by the caller
             x, res = None, None
         self.last_solution = res
+        return x
+
+    def __call__(self, problem: DistributionProblem) -> Distribution:
+        """Solve the redistribution QP, updating the solver in place (see the class)."""
+        low, high = self._bounds(problem)
+        shape = (problem.n_a, problem.m)
+        ready = self._osqp is not None and self._shape == shape
+        x = self.solve_in_place(
+            problem.hessian[self._p_rows, self._p_cols] if ready else None,
+            self._a_data(problem),
+            problem.gradient,
+            low,
+            high,
+            shape,
+            lambda: problem,
+        )
         tau = None
         if x is not None:
             tau = self._checked(problem, _Found(x))

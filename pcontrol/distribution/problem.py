@@ -12,8 +12,10 @@ the independent coordinates; with :math:`n_a > m` actuators (redundancy
 with :math:`J_a` (n_a, m) the actuated rows of the embedding Jacobian (full column rank
 away from actuation singularities), :math:`N_a` (n_a, r) an orthonormal basis of
 :math:`\mathrm{null}(J_a^T)` and :math:`\tau_p = (J_a^T)^+u` the minimum-norm particular
-solution. Both come from one SVD :math:`J_a = USV^T` (``full_matrices=True``):
-:math:`N_a = U_{:, m:}` and :math:`\tau_p = U_{:, :m}S^{-1}V^Tu`. The null-space coordinate
+solution: :math:`\tau_p = U_{:, :m}S^{-1}V^Tu` from the SVD :math:`J_a = USV^T`, and
+:math:`N_a` the last r columns of Q of the Householder QR of :math:`J_a` (for r = 1 oriented
+so that :math:`\det[J_a\ N_a] > 0`: :func:`pcontrol.kernels.canonical.null_space_basis`,
+the basis the compiled step uses too). The null-space coordinate
 :math:`\gamma = N_a^T\tau_a` changes only the internal (antagonistic) force, never the
 motion.
 
@@ -84,14 +86,16 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..kernels import distribution as _kernels
+from ..kernels.canonical import null_space_basis
 from ..validation import as_matrix, as_spd, as_vector
 
 __all__ = ["ROUNDING", "ZERO_ENTRY", "Distribution", "DistributionProblem", "DistributionStatus"]
 
-ROUNDING = 1e-12
+ROUNDING = _kernels.ROUNDING  # one value for both paths (the compiled kernels')
 """Violations of the limits (and empty intervals of gamma) below this, relative to
 :attr:`DistributionProblem.scale`, are rounding: they are clipped without being reported."""
-ZERO_ENTRY = 1e-14
+ZERO_ENTRY = _kernels.ZERO_ENTRY
 """Entries of the unit null vector below this are zero (r = 1 interval)."""
 _EPS = float(np.finfo(float).eps)
 
@@ -355,8 +359,13 @@ class DistributionProblem:
 
     @cached_property
     def null_space(self) -> np.ndarray:
-        """N_a (n_a, r): orthonormal basis of null(J_a^T), U[:, m:] of the SVD."""
-        return _frozen(np.ascontiguousarray(self._svd[0][:, self.m :]))
+        """N_a (n_a, r): orthonormal basis of null(J_a^T).
+
+        The basis :func:`pcontrol.kernels.canonical.null_space_basis` defines (Householder
+        QR; for r = 1 oriented, det[J_a N_a] > 0): the compiled step uses the same one, so
+        both report the same gamma.
+        """
+        return _frozen(null_space_basis(self.J_a))
 
     @cached_property
     def particular(self) -> np.ndarray:

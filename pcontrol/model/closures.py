@@ -201,6 +201,32 @@ class ClosureKinematics:
         """Pinocchio ids of the distinct closure frames, in the order A is stacked from."""
         return self._frame_ids
 
+    def row_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where each selected row comes from, for the compiled kinematics.
+
+        Returns:
+            ``rows`` (k, 3) int: [index in :attr:`frame_ids` of frame 2, of frame 1, axis
+            0..5 (x, y, z, rx, ry, rz)]; ``row_weld`` (k,) int: the weld (index into
+            ``weld_frames``) of a weld rotation row, -1 for the others; ``weld_frames``
+            (w, 2) int: [frame 1, frame 2] indices of each weld.
+        """
+        frames = list(self._frame_ids)
+        rows, row_weld, welds = [], [], []
+        for ci in self._resolved:
+            i1, i2 = frames.index(ci.frame1), frames.index(ci.frame2)
+            weld = -1
+            if ci.closure.kind == "weld":
+                weld = len(welds)
+                welds.append((i1, i2))
+            for r in ci.rows:
+                rows.append((i2, i1, int(r)))
+                row_weld.append(weld if r >= 3 else -1)
+        return (
+            np.array(rows, dtype=np.int64).reshape(-1, 3),
+            np.array(row_weld, dtype=np.int64),
+            np.array(welds, dtype=np.int64).reshape(-1, 2),
+        )
+
     def selected(self) -> list[LoopClosure]:
         """The closures with their selected rows spelled out (to rebuild them exactly)."""
         return [

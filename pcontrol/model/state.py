@@ -33,13 +33,14 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import SingularConfigurationError
+from ..kernels.canonical import null_space_basis
 from ..validation import as_vector
 from .singularity import Conditioning, SingularityThresholds
 
 if TYPE_CHECKING:
     from .robot import Robot
 
-__all__ = ["State"]
+__all__ = ["State", "reduced_inertia"]
 
 # cached quantities that depend on J (dropped by State.damped)
 _DERIVED_FROM_J = frozenset(
@@ -161,8 +162,11 @@ class State:
 
     @cached_property
     def actuation_null_space(self) -> np.ndarray:
-        """N_a (n_a, r): orthonormal basis of null(J_a^T), the internal-force directions."""
-        return self.J_a_svd[0][:, self.robot.m :]
+        """N_a (n_a, r): orthonormal basis of null(J_a^T), the internal-force directions.
+
+        The basis both paths share (:func:`pcontrol.kernels.canonical.null_space_basis`).
+        """
+        return null_space_basis(self.J_a)
 
     @cached_property
     def commandable_forces(self) -> np.ndarray:
@@ -385,18 +389,7 @@ class State:
         :math:`M(p)Je_j = (Y(\theta, 0, Je_j) - Y(\theta, 0, 0))p`: what a controller that
         knows only its estimates can compute (1 + m regressor evaluations).
         """
-        robot = self.robot
-        model, data, q = robot.model, self._data, self.q
-        n_b = 10 * (model.njoints - 1)
-        zero = np.zeros(robot.n)
-        gravity = pin.computeJointTorqueRegressor(model, data, q, zero, zero) @ p[:n_b]
-        MJ = np.empty((robot.n, robot.m))
-        for j in range(robot.m):
-            a = self.J[:, j]
-            Y = pin.computeJointTorqueRegressor(model, data, q, zero, a)
-            MJ[:, j] = Y @ p[:n_b] - gravity + a * p[n_b:]
-        M_bar = self.J.T @ MJ
-        return 0.5 * (M_bar + M_bar.T)
+        return reduced_inertia(self.robot, self._data, self.q, self.J, p)
 
     def _regressor(self, v_r: np.ndarray, a_r: np.ndarray) -> np.ndarray:
         """:meth:`regressor` without input checks (the controllers' path)."""
@@ -404,3 +397,24 @@ class State:
         a = J @ a_r + self.J_dot @ v_r
         JT = J.T
         return np.hstack([JT @ self._body_regressor(J @ v_r, a), JT * a])
+
+
+def reduced_inertia(
+    robot: Robot, data: pin.Data, q: np.ndarray, J: np.ndarray, p: np.ndarray
+) -> np.ndarray:
+    r"""M_bar (m, m) of the model with parameters p (n_p,) at q, from the regressor.
+
+    :math:`M(p)Je_j = (Y(q, 0, Je_j) - Y(q, 0, 0))p` (1 + m regressor evaluations in
+    ``data``); :meth:`State.reduced_inertia` and the fused step's fallback call it.
+    """
+    model = robot.model
+    n_b = 10 * (model.njoints - 1)
+    zero = np.zeros(robot.n)
+    gravity = pin.computeJointTorqueRegressor(model, data, q, zero, zero) @ p[:n_b]
+    MJ = np.empty((robot.n, robot.m))
+    for j in range(robot.m):
+        a = np.ascontiguousarray(J[:, j])
+        Y = pin.computeJointTorqueRegressor(model, data, q, zero, a)
+        MJ[:, j] = Y @ p[:n_b] - gravity + a * p[n_b:]
+    M_bar = J.T @ MJ
+    return 0.5 * (M_bar + M_bar.T)

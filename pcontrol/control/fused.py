@@ -1,0 +1,383 @@
+r"""The fused control step: the same law as ``HybridControllerBase.evaluate``, compiled.
+
+A :class:`FusedStep` belongs to one controller and owns every buffer its step needs
+(:class:`~pcontrol.kernels.control.Step` record). One step, top to bottom:
+
+1. the public boundary: t, q, v, the force and the reference sample are checked to be
+   float arrays of the right shapes here, and finite in the first kernel (when they are
+   not, the reference path's validation runs and raises its error);
+2. ``pin.computeJointJacobiansTimeVariation`` at (q, v), then
+   :func:`~pcontrol.kernels.control.prepare`: kinematics, conditioning, force filter,
+   the motion law up to the regressor;
+3. the singularity policy (a warning or an error above the thresholds; ``damped`` hands
+   the step to the reference path above ``warn``);
+4. one or two ``pin.computeJointTorqueRegressor`` (and one more for the force term),
+   then :func:`~pcontrol.kernels.control.finish`: u, the adaptation, the closed-form
+   redistribution or the in-place QP's arrays, the next internal state;
+5. the QP (OSQP updated in place) or any other distributor, and the fallbacks, through the
+   reference code of :mod:`pcontrol.distribution`;
+6. the controller's :meth:`~HybridControllerBase.project` on the next internal state.
+
+Its results equal the reference path's to rounding (``tests/control/test_fused.py``
+checks 1e-12 on every bundled robot).
+
+Imports: numpy, pinocchio, :mod:`pcontrol.errors`, :mod:`pcontrol.kernels`,
+:mod:`pcontrol.model`, :mod:`pcontrol.distribution`, :mod:`pcontrol.trajectory`.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..distribution import (
+    DistributionProblem,
+    DistributionStatus,
+    ExactBounded,
+    InPlaceOSQP,
+    MinimumNorm,
+)
+from ..distribution.fallback import infeasible
+from ..distribution.problem import _check_rank
+from ..errors import SingularConfigurationError
+from ..kernels import control as kc
+from ..model import Conditioning, SingularityThresholds
+from ..model.fused import FusedKinematics
+from ..model.state import reduced_inertia
+from ..trajectory import ReferenceSample
+from ..validation import as_vector
+
+if TYPE_CHECKING:
+    from .base import ControlOutput, HybridControllerBase
+
+__all__ = ["FusedStep"]
+
+_STATUSES = (
+    DistributionStatus.OK,
+    DistributionStatus.SATURATED,
+    DistributionStatus.INFEASIBLE,
+)
+_F64 = np.dtype(np.float64)
+
+
+def _fast(value: Any, size: int) -> bool:
+    """Whether value is already a float64 array of shape (size,) (no conversion needed)."""
+    return (
+        type(value) is np.ndarray
+        and value.dtype == _F64
+        and value.shape == (size,)
+        and value.flags.c_contiguous
+    )
+
+
+class FusedStep:
+    """The compiled step of one controller (see the module docstring).
+
+    Args:
+        controller: The controller (an adaptive hybrid or computed-torque law).
+        law: :data:`~pcontrol.kernels.control.ADAPTIVE` or ``COMPUTED_TORQUE``.
+    """
+
+    def __init__(self, controller: HybridControllerBase, law: int) -> None:
+        cfg = controller.cfg
+        robot = cfg.robot
+        self.controller = controller
+        self.robot = robot
+        self.model = robot.model
+        self.data = cfg.data
+        self.kin = FusedKinematics(robot, self.data)
+        n, k, m, n_a, r = robot.n, robot.k, robot.m, robot.n_a, robot.r
+        n_p = controller._p0.size
+        self.sizes = (n, k, m, n_a, r, n_p)
+        distributor = cfg.distributor
+        if type(distributor) is MinimumNorm:
+            method = kc.MIN_NORM
+        elif type(distributor) is ExactBounded and r <= 1:
+            method = kc.EXACT_BOUNDED
+        elif type(distributor) is InPlaceOSQP:
+            method = kc.QP_IN_PLACE
+        else:
+            method = kc.OTHER
+        self.method = method
+        if law == kc.ADAPTIVE:
+            gain1, gain2, lambda2 = controller.Lambda1, controller.K_d, controller.Lambda2
+            gamma_inv = controller._gamma_inv
+            adapting = controller.adapting
+            n_r = m
+        else:
+            gain1, gain2, lambda2 = controller.K_v, controller.K_p, np.zeros((m, k))
+            gamma_inv = np.zeros(n_p)
+            adapting = False
+            n_r = 0
+        self.law = law
+        gamma_diag = gamma_inv if gamma_inv.ndim == 1 else np.zeros(n_p)
+        gamma_full = gamma_inv if gamma_inv.ndim == 2 else np.zeros((0, 0))
+        lower, upper = robot.torque_lower, robot.torque_upper
+        rho = float(cfg.force_law.weight)
+        plain = cfg.W is None and rho == 0.0
+        rows, cols = np.triu_indices(n_a)
+        order = np.lexsort((rows, cols))
+        f = np.zeros
+        self.cond = f(2)
+        self.J_a, self.u, self.La, self.Ah = f((n_a, m)), f(m), f((k, n_a)), f(k)
+        self.N, self.tau_p = f((n_a, r)), f(n_a)
+        self.qdd_ref, self.acc, self.x1, self.x2, self.a_half = f(n), f(n), f(n), f(n), f(n)
+        self.P_x, self.A_x = f(n_a * (n_a + 1) // 2), f(n_a * (m + 1))
+        self.q_qp, self.l_qp, self.u_qp = f(n_a), f(m + n_a), f(m + n_a)
+        self.residual = f(1)
+        self.record = kc.new_step(
+            (
+                self.kin.record,
+                np.asarray(robot.qidx_i, dtype=np.int64),
+                np.asarray(robot.idx_a, dtype=np.int64),
+                law,
+                np.ascontiguousarray(gain1, dtype=float),
+                np.ascontiguousarray(gain2, dtype=float),
+                np.ascontiguousarray(lambda2, dtype=float),
+                bool(adapting),
+                np.ascontiguousarray(gamma_diag, dtype=float),
+                np.ascontiguousarray(gamma_full, dtype=float),
+                np.ascontiguousarray(cfg.A_f, dtype=float),
+                np.ascontiguousarray(cfg.K_f, dtype=float),
+                10 * (self.model.njoints - 1),
+                float(cfg.period),
+                np.ascontiguousarray(lower, dtype=float),
+                np.ascontiguousarray(upper, dtype=float),
+                bool(np.isfinite(lower).any() or np.isfinite(upper).any()),
+                np.eye(n_a) if cfg.W is None else np.ascontiguousarray(cfg.W, dtype=float),
+                bool(plain),
+                rho,
+                method,
+                controller.singularity_policy != "ignore",
+                np.ascontiguousarray(rows[order], dtype=np.int64),
+                np.ascontiguousarray(cols[order], dtype=np.int64),
+                f(m),  # theta
+                f(m),  # theta_dot
+                f(m),  # e_m
+                f(m),  # e_m_dot
+                f(m),  # v_r
+                f(m),  # a_r
+                f(m),  # r
+                f(n),  # w
+                self.acc,
+                self.x1,
+                self.x2,
+                self.a_half,
+                self.qdd_ref,
+                False,  # one_call
+                f(k),  # e_f_dot
+                f(k),  # lam_err
+                self.J_a,
+                f((n_a, m)),  # qr_work
+                f(m),  # taus
+                f((n_a, n_a)),  # Q
+                f((m, m)),  # R
+                self.N,
+                f(m),  # sv_a
+                f((m, n_a)),  # svd_work_a
+                f((k, k)),  # A_d
+                f(k),  # sv_d
+                f((k, k)),  # svd_work_d
+                self.cond,
+                f((k, k)),  # AAT
+                self.La,
+                f((k, r)),  # D
+                self.Ah,
+                f((m, n_p)),  # Y_bar
+                self.u,
+                f(n_p),  # p_dot
+                f(m),  # y
+                self.tau_p,
+                f(1),  # scale
+                f((n_a, n_a)),  # H
+                f(n_a),  # c
+                f((r, r)),  # Hr
+                f(r),  # gamma_opt
+                f(n_a),  # work_a
+                f(n_a),  # tau
+                f(r),  # gamma
+                self.residual,
+                self.P_x,
+                self.A_x,
+                self.q_qp,
+                self.l_qp,
+                self.u_qp,
+            )
+        )
+        self._zero_n = np.zeros(n)
+        self._zero_k = np.zeros(k)
+        self._no_force = np.zeros(0)
+        # the output vector: tau_a, u, gamma, e_m, r, e_f, p_hat
+        bounds = np.cumsum([0, n_a, m, r, m, n_r, k, n_p])
+        self._slices = [slice(int(a), int(b)) for a, b in itertools.pairwise(bounds)]
+        self._size = int(bounds[-1])
+        thresholds = cfg.thresholds
+        self._warn = float(thresholds.warn)
+        self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
+
+    # ------------------------------------------------------------------ the step
+    def step(self, t: float, q: Any, v: Any, force: Any) -> ControlOutput | None:
+        """One step (``controller.step``); None when the reference path must take it."""
+        ctrl = self.controller
+        cfg = ctrl.cfg
+        n, k, m, n_a, _, _ = self.sizes
+        robot = self.robot
+        if not _fast(q, robot.nq):
+            q = as_vector(q, robot.nq, "q")
+        if not _fast(v, n):
+            v = as_vector(v, n, "v")
+        if force is None:
+            force_arr = self._no_force
+        elif _fast(force, k):
+            force_arr = force
+        else:
+            force_arr = as_vector(force, k, "measured constraint force")
+        ref = cfg.trajectory(t)
+        if not (_fast(ref[0], m) and _fast(ref[1], m) and _fast(ref[2], m)):
+            ref = ctrl._reference(t)
+        desired = cfg.force_law.desired
+        lam_d = self._zero_k if desired is None else cfg.force_law.desired_at(t, k)
+        model, data, rec = self.model, self.data, self.record
+        x = ctrl._x
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        flags = kc.prepare(rec, q, v, ref[0], ref[1], ref[2], x, force_arr, lam_d)
+        if flags & ~(kc.RANK_J_A | kc.ONE_CALL):
+            self._invalid(flags, t, q, v, force)
+        conditioning = self._policy()
+        if conditioning is False:
+            return None  # damped near a singularity: the reference path
+        if flags & kc.RANK_J_A:
+            _check_rank(np.linalg.svd(self.J_a, compute_uv=False), n_a, m)
+        if flags & kc.ONE_CALL:
+            Y1 = pin.computeJointTorqueRegressor(model, data, q, v, self.acc)
+            Y2 = Y1
+        else:
+            Y1 = pin.computeJointTorqueRegressor(model, data, q, self.x1, self.a_half)
+            Y2 = pin.computeJointTorqueRegressor(model, data, q, self.x2, self._zero_n)
+        Y3 = Y1
+        if cfg.force_law.weight > 0:
+            Y3 = pin.computeJointTorqueRegressor(model, data, q, v, self.qdd_ref)
+        x_next = np.empty_like(x)
+        out = np.empty(self._size)
+        status = kc.finish(rec, Y1, Y2, Y3, x, lam_d, x_next, out)
+        if status <= kc.SATURATED:
+            status_value, residual = _STATUSES[status], self.residual[0]
+        else:
+            status_value, residual = self._distribute(status, q, x, out)
+        ctrl._x = ctrl.project(x_next)
+        s = self._slices
+        return ctrl._output(
+            out[s[0]],
+            out[s[1]],
+            out[s[2]],
+            status_value,
+            residual,
+            ref if type(ref) is ReferenceSample else ReferenceSample(*ref),
+            out[s[3]],
+            out[s[4]],
+            out[s[5]],
+            out[s[6]],
+            conditioning,
+        )
+
+    def _policy(self) -> Conditioning | bool | None:
+        """The singularity policy on the computed condition numbers (False: damped step)."""
+        policy = self.controller.singularity_policy
+        if policy == "ignore":
+            return None
+        cd, ca = float(self.cond[0]), float(self.cond[1])
+        warn = self._warn
+        if not (cd <= warn and ca <= warn):  # above warn, or not finite
+            if policy == "warn":
+                thresholds = self.controller.cfg.thresholds
+                thresholds.check("parametrisation", cd)
+                thresholds.check("actuation", ca)
+            elif policy == "raise":
+                self._strict.check("parametrisation", cd)
+                self._strict.check("actuation", ca)
+            else:
+                return False
+        return Conditioning(cd, ca)
+
+    def _invalid(self, flags: int, t: float, q, v, force) -> None:
+        """Raise what the reference path raises for a non-finite input or a singular A_d."""
+        ctrl = self.controller
+        robot = self.robot
+        if flags & kc.SINGULAR_A_D:
+            raise SingularConfigurationError(
+                f"{robot.name}: A_d is exactly singular at this configuration: the "
+                f"independent coordinates {robot.independent_joints} do not determine the "
+                "others here (parametrisation singularity)",
+                kind="parametrisation",
+                condition=np.inf,
+                threshold=robot.singularity.error,
+            )
+        which = flags - kc.NONFINITE
+        if which == 0:
+            as_vector(q, robot.nq, "q")
+        elif which == 1:
+            as_vector(v, robot.n, "v")
+        elif which in (2, 3, 4):
+            ctrl._reference(t)
+        else:
+            as_vector(force, robot.k, "measured constraint force")
+        raise AssertionError("unreachable: a flagged input passed validation")  # pragma: no cover
+
+    # ------------------------------------------------------------------ redistribution
+    def problem(self, q: np.ndarray, p_hat: np.ndarray) -> DistributionProblem:
+        """The step's redistribution problem (copies), for the QP and the fallbacks."""
+        cfg = self.controller.cfg
+        robot = self.robot
+        G = g = None
+        rho = cfg.force_law.weight
+        if rho > 0:
+            scale = np.sqrt(rho)
+            G = scale * self.La
+            g = scale * self.Ah
+        J_a = self.J_a.copy()
+        J = self.kin.J.copy()
+        problem = DistributionProblem.build(
+            J_a,
+            self.u.copy(),
+            robot.torque_lower,
+            robot.torque_upper,
+            cfg.W,
+            G,
+            g,
+            trusted=True,
+            motion_weight=lambda: np.linalg.inv(reduced_inertia(robot, self.data, q, J, p_hat)),
+        )
+        problem.__dict__["null_space"] = self.N.copy()
+        return problem
+
+    def _distribute(self, status: int, q, x, out) -> tuple[DistributionStatus, float]:
+        """The QP in place, another distributor, or the fallback (reference code)."""
+        distributor = self.controller.cfg.distributor
+        p_hat = x[: self.sizes[5]].copy()
+        n_a, m = self.sizes[3], self.sizes[2]
+        if status == kc.NEEDS_QP:
+            solution = distributor.solve_in_place(
+                self.P_x,
+                self.A_x,
+                self.q_qp,
+                self.l_qp,
+                self.u_qp,
+                (n_a, m),
+                lambda: self.problem(q, p_hat),
+            )
+            if solution is not None and kc.accept_qp(
+                self.record, solution, distributor.tolerance, out
+            ):
+                return DistributionStatus.OK, float(self.residual[0])
+            result = distributor._fallback(self.problem(q, p_hat))
+        elif status == kc.INFEASIBLE:
+            result = infeasible(self.problem(q, p_hat), distributor.name, None)
+        else:
+            result = distributor(self.problem(q, p_hat))
+        s = self._slices
+        out[s[0]] = result.tau_a
+        out[s[2]] = result.gamma
+        return result.status, result.motion_residual

@@ -1,0 +1,599 @@
+r"""The numeric glue of one control step, in two kernels around Pinocchio's regressor.
+
+The compiled twin of ``HybridControllerBase.evaluate`` and the controllers' ``_motion``
+(``docs/formulation.md``, sections 4-7), on the buffers of a :class:`Step` record:
+
+* :func:`prepare` (after ``pin.computeJointJacobiansTimeVariation`` at the measured
+  (q, v)): the closure kinematics (:func:`~pcontrol.kernels.kinematics.
+  closure_kinematics`), :math:`J_a`, its QR (:math:`\tau_p`, :math:`N_a`) and condition
+  numbers, the force filter :math:`\dot e_f = A_fe_f + P_c(\lambda - \lambda_d)`, and the
+  motion law up to the regressor's arguments;
+* :func:`finish` (after one or two ``pin.computeJointTorqueRegressor``): the reduced
+  regressor :math:`\bar Y`, u, the adaptation :math:`\dot{\hat p}`, the closed-form
+  redistribution (or the arrays of the in-place QP) and the next internal state.
+
+The Slotine-Li regressor :math:`Y(q, v, w, a)p = M a + C(q, v)w + N` takes two calls of
+Pinocchio's :math:`Y(q, x, a)p = Ma + C(q, x)x + N`: with :math:`c(x, y) = C(q, x)y`
+symmetric (Christoffel form),
+
+.. math::
+
+    Y(q, v, w, a) = 2\,Y\!\left(q, \tfrac{v + w}{2\sqrt2}, \tfrac a2\right)
+    - Y\!\left(q, \tfrac{v - w}{2}, 0\right),
+
+since :math:`2c(\tfrac{v+w}{2\sqrt2}) - c(\tfrac{v-w}2) = c(v, w)` and the gravity
+terms enter with 2 - 1 = 1. With w = v (computed torque) one call, Y(q, v, a).
+
+Imports: numpy, :mod:`pcontrol.kernels` (linalg, kinematics, distribution).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import jit, structure
+from .distribution import (
+    INFEASIBLE,
+    OK,
+    SATURATED,
+    check_solution,
+    clip_into,
+    exact_bounded,
+    minimum_norm,
+    motion_residual,
+    optimal_gamma,
+    particular,
+    qp_arrays,
+)
+from .kinematics import closure_kinematics
+from .linalg import EPS, cholesky, cholesky_solve, condition_number, householder_qr
+
+__all__ = [
+    "ADAPTIVE",
+    "COMPUTED_TORQUE",
+    "EXACT_BOUNDED",
+    "INFEASIBLE",
+    "MIN_NORM",
+    "OK",
+    "OTHER",
+    "QP_IN_PLACE",
+    "SATURATED",
+    "STEP_FIELDS",
+    "Step",
+    "finish",
+    "new_step",
+    "prepare",
+]
+
+ADAPTIVE = 0
+COMPUTED_TORQUE = 1
+MIN_NORM = 0
+EXACT_BOUNDED = 1
+QP_IN_PLACE = 2
+OTHER = 3  # a distributor called from Python with a DistributionProblem
+# prepare's flags
+NONFINITE = 1  # + the index of the input: q, v, position, velocity, acceleration, force
+SINGULAR_A_D = 16
+RANK_J_A = 32
+ONE_CALL = 64  # one regressor call suffices (w = v)
+# finish's results beyond the distribution statuses
+NEEDS_QP = 10
+NEEDS_PYTHON = 11
+
+STEP_FIELDS = (
+    "kin",
+    # the robot and the law (constant)
+    "qidx_i",
+    "idx_a",
+    "law",
+    "gain1",  # adaptive: Lambda1 (m, m); computed torque: K_v
+    "gain2",  # adaptive: K_d (m, m); computed torque: K_p
+    "Lambda2",  # (m, k)
+    "adapting",
+    "gamma_diag",  # (n_p,) Gamma^-1 when diagonal
+    "gamma_full",  # (n_p, n_p) otherwise ((0, 0) when diagonal)
+    "A_f",
+    "K_f",
+    "n_body",  # 10 x bodies: the armature columns follow
+    "period",
+    "lower",
+    "upper",
+    "has_limits",
+    "W",  # (n_a, n_a)
+    "plain",  # W = I and no force term: gamma* = 0
+    "rho",  # force weight
+    "method",  # MIN_NORM, EXACT_BOUNDED, QP_IN_PLACE, OTHER
+    "conditioning",  # compute cond(A_d), cond(J_a)
+    "p_rows",
+    "p_cols",
+    # per step
+    "theta",
+    "theta_dot",
+    "e_m",
+    "e_m_dot",
+    "v_r",
+    "a_r",
+    "r",
+    "w",
+    "acc",
+    "x1",
+    "x2",
+    "a_half",
+    "qdd_ref",
+    "one_call",
+    "e_f_dot",
+    "lam_err",
+    "J_a",
+    "qr_work",
+    "taus",
+    "Q",
+    "R",
+    "N",
+    "sv_a",
+    "svd_work_a",
+    "A_d",
+    "sv_d",
+    "svd_work_d",
+    "cond",  # (2,) cond(A_d), cond(J_a)
+    "AAT",
+    "La",  # (AA^T)^-1 A_a (k, n_a)
+    "D",  # basis of the commandable forces (k, r)
+    "Ah",  # (k,)
+    "Y_bar",
+    "u",
+    "p_dot",
+    "y",
+    "tau_p",
+    "scale",  # (1,)
+    "H",
+    "c",
+    "Hr",
+    "gamma_opt",
+    "work_a",
+    "tau",
+    "gamma",
+    "residual",  # (1,) max |J_a^T tau - u|
+    "P_x",
+    "A_x",
+    "q_qp",
+    "l_qp",
+    "u_qp",
+)
+
+Step = structure("Step", STEP_FIELDS, __name__)
+"""The record of :data:`STEP_FIELDS` (built by :class:`pcontrol.control.fused.FusedStep`)."""
+
+
+@jit
+def new_step(values):
+    """A :class:`Step` record from the tuple of its fields (compiled once, cached)."""
+    return Step(*values)
+
+
+@jit
+def _finite(x: np.ndarray) -> bool:
+    for i in range(x.shape[0]):  # noqa: SIM110 - a plain loop compiles to the tightest code
+        if not math.isfinite(x[i]):
+            return False
+    return True
+
+
+@jit
+def _commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> None:
+    """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a)."""
+    La, D, N = st.La, st.D, st.N
+    k = La.shape[0]
+    n_a, r = N.shape
+    e_f_dot, lam_err = st.e_f_dot, st.lam_err
+    for i in range(k):
+        s = 0.0
+        for j in range(k):
+            s += st.A_f[i, j] * e_f[j]
+        e_f_dot[i] = s
+        lam_err[i] = force[i] - lam_d[i]
+    if r == 0:
+        return
+    # D = (A A^T)^-1 A S N_a, orthonormalised (Gram-Schmidt, twice)
+    for j in range(r):
+        for i in range(k):
+            s = 0.0
+            for a in range(n_a):
+                s += La[i, a] * N[a, j]
+            D[i, j] = s
+    for j in range(r):
+        for _ in range(2):
+            for c in range(j):
+                s = 0.0
+                for i in range(k):
+                    s += D[i, c] * D[i, j]
+                for i in range(k):
+                    D[i, j] -= s * D[i, c]
+        s = 0.0
+        for i in range(k):
+            s += D[i, j] * D[i, j]
+        s = 1.0 / math.sqrt(s)
+        for i in range(k):
+            D[i, j] *= s
+    for j in range(r):
+        s = 0.0
+        for i in range(k):
+            s += D[i, j] * lam_err[i]
+        for i in range(k):
+            e_f_dot[i] += s * D[i, j]
+
+
+@jit
+def _force_map(st) -> None:
+    """Cholesky of A A^T (kept in AAT) and La = (A A^T)^-1 A S (k, n_a)."""
+    A, AAT, La, idx_a = st.kin.A, st.AAT, st.La, st.idx_a
+    k, n = A.shape
+    for i in range(k):
+        for j in range(i + 1):
+            s = 0.0
+            for c in range(n):
+                s += A[i, c] * A[j, c]
+            AAT[i, j] = s
+            AAT[j, i] = s
+    cholesky(AAT)
+    col = np.empty(k)
+    for a in range(idx_a.shape[0]):
+        for i in range(k):
+            col[i] = A[i, idx_a[a]]
+        cholesky_solve(AAT, col)
+        for i in range(k):
+            La[i, a] = col[i]
+
+
+@jit
+def _matvec(M: np.ndarray, x: np.ndarray, out: np.ndarray, sign: float) -> None:
+    """out += sign * M x."""
+    for i in range(M.shape[0]):
+        s = 0.0
+        for j in range(M.shape[1]):
+            s += M[i, j] * x[j]
+        out[i] += sign * s
+
+
+@jit
+def prepare(
+    st,
+    q: np.ndarray,
+    v: np.ndarray,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    x: np.ndarray,
+    force: np.ndarray,
+    lam_d: np.ndarray,
+) -> int:
+    """The step up to the regressor (see the module docstring); force (k,) or (0,): none.
+
+    Returns:
+        0, or flags: NONFINITE + index of a non-finite input (q, v, position, velocity,
+        acceleration, force), SINGULAR_A_D, RANK_J_A, ONE_CALL.
+    """
+    if not _finite(q):
+        return NONFINITE
+    if not _finite(v):
+        return NONFINITE + 1
+    if not _finite(position):
+        return NONFINITE + 2
+    if not _finite(velocity):
+        return NONFINITE + 3
+    if not _finite(acceleration):
+        return NONFINITE + 4
+    if not _finite(force):
+        return NONFINITE + 5
+    kin = st.kin
+    if closure_kinematics(kin, v):
+        return SINGULAR_A_D
+    J, J_dot, idx_i, idx_a = kin.J, kin.J_dot, kin.idx_i, st.idx_a
+    n, m = J.shape
+    k = kin.A.shape[0]
+    n_a = idx_a.shape[0]
+    r = n_a - m
+    theta, theta_dot, J_a = st.theta, st.theta_dot, st.J_a
+    for j in range(m):
+        theta[j] = q[st.qidx_i[j]]
+        theta_dot[j] = v[idx_i[j]]
+    for a in range(n_a):
+        for j in range(m):
+            J_a[a, j] = J[idx_a[a], j]
+    # J_a = Q [R; 0]: tau_p, N_a (oriented for r = 1); its singular values (rank, cond)
+    orientation = householder_qr(J_a, st.qr_work, st.taus, st.Q, st.R)
+    sign = -1.0 if (r == 1 and orientation < 0.0) else 1.0
+    for a in range(n_a):
+        for j in range(r):
+            st.N[a, j] = sign * st.Q[a, m + j]
+    flags = 0
+    cond_a = condition_number(J_a, st.svd_work_a, st.sv_a)
+    if not st.sv_a[m - 1] > st.sv_a[0] * max(n_a, m) * EPS:
+        flags |= RANK_J_A
+    st.cond[1] = cond_a
+    if st.conditioning:
+        for i in range(k):
+            for j in range(k):
+                st.A_d[i, j] = kin.A[i, kin.idx_d[j]]
+        st.cond[0] = condition_number(st.A_d, st.svd_work_d, st.sv_d)
+    # the force filter
+    n_p = x.shape[0] - k
+    e_f = x[n_p:]
+    has_force = force.shape[0] == k
+    if has_force or st.rho > 0.0:
+        _force_map(st)
+    if has_force:
+        _commandable(st, force, lam_d, e_f)
+    else:
+        st.e_f_dot[:] = 0.0
+    # the motion law, up to the regressor's arguments
+    e_m, e_m_dot, v_r, a_r = st.e_m, st.e_m_dot, st.v_r, st.a_r
+    for j in range(m):
+        e_m[j] = theta[j] - position[j]
+        e_m_dot[j] = theta_dot[j] - velocity[j]
+        a_r[j] = acceleration[j]
+    if st.law == ADAPTIVE:
+        for j in range(m):
+            v_r[j] = velocity[j]
+        _matvec(st.gain1, e_m, v_r, -1.0)
+        _matvec(st.Lambda2, e_f, v_r, 1.0)
+        _matvec(st.gain1, e_m_dot, a_r, -1.0)
+        _matvec(st.Lambda2, st.e_f_dot, a_r, 1.0)
+        for j in range(m):
+            st.r[j] = theta_dot[j] - v_r[j]
+    else:
+        for j in range(m):
+            v_r[j] = theta_dot[j]
+        _matvec(st.gain1, e_m_dot, a_r, -1.0)
+        _matvec(st.gain2, e_m, a_r, -1.0)
+    # w = J v_r, acc = J a_r + Jdot v_r, qdd_ref = J a_r + Jdot theta_dot
+    w, acc, qdd_ref = st.w, st.acc, st.qdd_ref
+    gap = 0.0
+    vmax = 1.0
+    for i in range(n):
+        s = 0.0
+        t = 0.0
+        dv = 0.0
+        dt = 0.0
+        for j in range(m):
+            s += J[i, j] * v_r[j]
+            t += J[i, j] * a_r[j]
+            dv += J_dot[i, j] * v_r[j]
+            dt += J_dot[i, j] * theta_dot[j]
+        w[i] = s
+        acc[i] = t + dv
+        qdd_ref[i] = t + dt
+        gap = max(gap, abs(s - v[i]))
+        vmax = max(vmax, abs(v[i]))
+    # one regressor call when w = v (computed torque on a tangent velocity), else two
+    st.one_call = st.law == COMPUTED_TORQUE and gap <= 1e-13 * vmax
+    if st.one_call:
+        flags |= ONE_CALL
+    inv = 1.0 / (2.0 * math.sqrt(2.0))
+    for i in range(n):
+        st.x1[i] = (v[i] + w[i]) * inv
+        st.x2[i] = 0.5 * (v[i] - w[i])
+        st.a_half[i] = 0.5 * acc[i]
+    return flags
+
+
+@jit
+def finish(
+    st,
+    Y1: np.ndarray,
+    Y2: np.ndarray,
+    Y3: np.ndarray,
+    x: np.ndarray,
+    lam_d: np.ndarray,
+    x_next: np.ndarray,
+    out: np.ndarray,
+) -> int:
+    """The step after the regressor: u, the adaptation, the redistribution, x_next.
+
+    Args:
+        st: The record, after :func:`prepare`.
+        Y1: The first regressor call (n, n_body): Y(q, x1, a/2), or Y(q, v, a) alone
+            (``one_call``).
+        Y2: The second, Y(q, x2, 0) (unused with ``one_call``).
+        Y3: Y(q, v, qdd_ref) for the force term (when rho > 0).
+        x: The internal state [p_hat; e_f].
+        lam_d: The desired closure forces lambda_d (k,) (used when rho > 0).
+        x_next: Output: x + T x_dot, before the projection.
+        out: Output: [tau_a, u, gamma, e_m, r, e_f, p_hat] (tau_a and gamma when the
+            status is OK or SATURATED; see :func:`write_torques`).
+
+    Returns:
+        A distribution status (OK, SATURATED, INFEASIBLE: the fallback is needed),
+        NEEDS_QP (the QP arrays are ready) or NEEDS_PYTHON (another distributor).
+    """
+    kin = st.kin
+    J = kin.J
+    n, m = J.shape
+    k = kin.A.shape[0]
+    n_body = st.n_body
+    n_p = x.shape[0] - k
+    Y_bar, acc, u, r = st.Y_bar, st.acc, st.u, st.r
+    # Y_bar = J^T [Y_body, diag(acc)], Y_body = Y1 (one call) or 2 Y1 - Y2
+    for j in range(m):
+        for c in range(n_body):
+            Y_bar[j, c] = 0.0
+        for i in range(n):
+            Y_bar[j, n_body + i] = J[i, j] * acc[i]
+    one_call = st.one_call
+    for i in range(n):
+        for j in range(m):
+            Jij = J[i, j]
+            if Jij == 0.0:
+                continue
+            if one_call:
+                for c in range(n_body):
+                    Y_bar[j, c] += Jij * Y1[i, c]
+            else:
+                for c in range(n_body):
+                    Y_bar[j, c] += Jij * (2.0 * Y1[i, c] - Y2[i, c])
+    for j in range(m):
+        s = 0.0
+        for c in range(n_p):
+            s += Y_bar[j, c] * x[c]
+        u[j] = s
+    p_dot = st.p_dot
+    p_dot[:] = 0.0
+    if st.law == ADAPTIVE:
+        _matvec(st.gain2, r, u, -1.0)
+        if st.adapting:
+            for c in range(n_p):
+                s = 0.0
+                for j in range(m):
+                    s += Y_bar[j, c] * r[j]
+                p_dot[c] = s
+            if st.gamma_full.shape[0] == 0:
+                for c in range(n_p):
+                    p_dot[c] *= -st.gamma_diag[c]
+            else:
+                g = p_dot.copy()
+                for c in range(n_p):
+                    s = 0.0
+                    for d in range(n_p):
+                        s += st.gamma_full[c, d] * g[d]
+                    p_dot[c] = -s
+    for c in range(n_p):
+        x_next[c] = x[c] + st.period * p_dot[c]
+    for i in range(k):
+        x_next[n_p + i] = x[n_p + i] + st.period * st.e_f_dot[i]
+    # the redistribution: H, c (with the force term), tau_p, gamma*
+    J_a, N, H, c = st.J_a, st.N, st.H, st.c
+    n_a, r_ = N.shape
+    scale = particular(st.Q, st.R, u, st.y, st.tau_p)
+    st.scale[0] = scale
+    for a in range(n_a):
+        c[a] = 0.0
+        for b in range(n_a):
+            H[a, b] = st.W[a, b]
+    if st.rho > 0.0:
+        _force_term(st, Y3, x, lam_d)
+    if r_ and not st.plain:
+        optimal_gamma(N, H, c, st.tau_p, st.Hr, st.gamma_opt, st.work_a)
+    else:
+        st.gamma_opt[:] = 0.0
+    if st.method == MIN_NORM:
+        status = minimum_norm(
+            st.tau_p, N, st.gamma_opt, st.plain, st.lower, st.upper, scale, st.tau
+        )
+    elif st.method == EXACT_BOUNDED and r_ <= 1:
+        status = exact_bounded(
+            st.tau_p, N, st.gamma_opt, st.has_limits, st.lower, st.upper, scale, st.tau
+        )
+    elif st.method == QP_IN_PLACE:
+        qp_arrays(
+            H, c, J_a, u, st.lower, st.upper, st.p_rows, st.p_cols,
+            st.P_x, st.A_x, st.q_qp, st.l_qp, st.u_qp,
+        )  # fmt: skip
+        _write_outputs(st, x, out)
+        return NEEDS_QP
+    else:
+        _write_outputs(st, x, out)
+        return NEEDS_PYTHON
+    _write_outputs(st, x, out)
+    if status == INFEASIBLE:
+        return INFEASIBLE
+    write_torques(st, st.tau, out)
+    return status
+
+
+@jit
+def _write_outputs(st, x: np.ndarray, out: np.ndarray) -> None:
+    """u, e_m, r, e_f, p_hat into out (after tau_a and gamma)."""
+    m = st.u.shape[0]
+    n_a, r = st.N.shape
+    k = st.e_f_dot.shape[0]
+    n_p = x.shape[0] - k
+    at = n_a
+    for j in range(m):
+        out[at + j] = st.u[j]
+    at += m + r
+    for j in range(m):
+        out[at + j] = st.e_m[j]
+    at += m
+    if st.law == ADAPTIVE:
+        for j in range(m):
+            out[at + j] = st.r[j]
+        at += m
+    for i in range(k):
+        out[at + i] = x[n_p + i]
+    at += k
+    for c in range(n_p):
+        out[at + c] = x[c]
+
+
+@jit
+def write_torques(st, tau: np.ndarray, out: np.ndarray) -> None:
+    """tau_a (n_a,) and gamma = N_a^T tau_a into out; max |J_a^T tau_a - u| into residual."""
+    n_a, r = st.N.shape
+    m = st.u.shape[0]
+    st.residual[0] = motion_residual(st.J_a, st.u, st.N, tau, st.gamma)
+    for a in range(n_a):
+        out[a] = tau[a]
+    for i in range(r):
+        out[n_a + m + i] = st.gamma[i]
+
+
+@jit
+def _force_term(st, Y3: np.ndarray, x: np.ndarray, lam_d: np.ndarray) -> None:
+    """H += G^T G and c = -G^T g of the force law.
+
+    G = sqrt(rho) L S, g = sqrt(rho) (L h_hat - lam_c), lam_c = lam_d - K_f e_f.
+    """
+    kin = st.kin
+    A = kin.A
+    k, n = A.shape
+    n_body = st.n_body
+    La, H, c, Ah = st.La, st.H, st.c, st.Ah
+    n_a = La.shape[1]
+    # h_hat = Y(q, v, qdd_ref) p_body + qdd_ref * armature; A h_hat; L h_hat by Cholesky
+    for i in range(k):
+        Ah[i] = 0.0
+    for row in range(n):
+        s = st.qdd_ref[row] * x[n_body + row]
+        for col in range(n_body):
+            s += Y3[row, col] * x[col]
+        for i in range(k):
+            Ah[i] += A[i, row] * s
+    cholesky_solve(st.AAT, Ah)
+    rho = st.rho
+    n_p = x.shape[0] - k
+    for i in range(k):
+        lam_c = lam_d[i]
+        for j in range(k):
+            lam_c -= st.K_f[i, j] * x[n_p + j]
+        Ah[i] = Ah[i] - lam_c  # g / sqrt(rho)
+    for a in range(n_a):
+        s = 0.0
+        for i in range(k):
+            s += La[i, a] * Ah[i]
+        c[a] = -rho * s
+        for b in range(n_a):
+            t = 0.0
+            for i in range(k):
+                t += La[i, a] * La[i, b]
+            H[a, b] += rho * t
+    for a in range(n_a):  # symmetrise as the reference does
+        for b in range(a):
+            H[a, b] = H[b, a] = 0.5 * (H[a, b] + H[b, a])
+
+
+@jit
+def accept_qp(st, x: np.ndarray, tolerance: float, out: np.ndarray) -> bool:
+    """A QP solution x checked (as ``QuadraticProgram._checked``) and written into out."""
+    if x.shape[0] != st.tau.shape[0]:
+        return False
+    if not check_solution(x, st.J_a, st.u, st.lower, st.upper, tolerance * st.scale[0], st.tau):
+        return False
+    write_torques(st, st.tau, out)
+    return True
+
+
+@jit
+def clip_box(x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+    """Clip x into [lower, upper] in place (the parameter bounds' projection)."""
+    clip_into(x, lower, upper)
