@@ -159,14 +159,20 @@ class PinocchioConstraintSolver:
         q = as_vector(q, robot.nq, "q")
         v = as_vector(v, robot.n, "v")
         tau = as_vector(tau, robot.n, "tau")
-        a = np.array(
-            pin.constraintDynamics(
-                robot.model, self.data, q, v, tau, self.models, self.datas, self.settings
-            )
-        )
+        a, lam = self.solve(q, v, tau)
         raw = np.array(self.data.lambda_c)
         f = np.array(pin.rnea(robot.model, self.data, q, v, a)) - tau
-        return PinocchioDynamics(a, -raw[self._rows], f, raw)
+        return PinocchioDynamics(a, lam, f, raw)
+
+    def solve(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q_ddot (n,), pcontrol's multipliers (k,)), without checks.
+
+        For float arrays of the right shapes (the simulator's path).
+        """
+        a = pin.constraintDynamics(
+            self.robot.model, self.data, q, v, tau, self.models, self.datas, self.settings
+        )
+        return a, -self.data.lambda_c[self._rows]
 
 
 def constraint_dynamics(

@@ -169,21 +169,23 @@ class RunLog:
     def __init__(self) -> None:
         self.rows: list[tuple] = []
 
-    def add(self, t, state, out, multipliers, v_total, v_motion) -> None:
-        """Log one control instant."""
+    def add(
+        self, t, theta, theta_dot, q, closure_residual, out, multipliers, v_total, v_motion
+    ) -> None:
+        """Log one control instant (the plant's theta, theta_dot, q, max |H(q)|)."""
         self.rows.append(
             (
                 t,
-                state.theta.copy(),
-                state.theta_dot.copy(),
+                np.array(theta),
+                np.array(theta_dot),
                 out.reference.position,
                 out.reference.velocity,
-                state.q.copy(),
+                np.array(q),
                 out.tau_a,
                 out.u,
                 out.gamma,
                 multipliers,
-                float(np.abs(state.residual).max()),
+                float(closure_residual),
                 str(out.status.value if hasattr(out.status, "value") else out.status),
                 out.motion_residual,
                 out.p_hat,

@@ -33,11 +33,13 @@ import numpy as np
 
 from ..control import AdaptiveHybridController, HybridControllerBase
 from ..errors import AssemblyError, InvalidInputError
+from ..kernels import JIT_ENABLED
 from ..model import PinocchioConstraintSolver, Robot, forward_dynamics
 from ..trajectory import Trajectory
 from ..validation import as_vector
 from .faults import Faults, Sensor
 from .integrators import rk4
+from .plants import ConstraintPlant, ReducedPlant, compiled_plant_supported
 from .result import RunLog, SimulationResult
 
 __all__ = ["Simulator", "check_reference"]
@@ -84,6 +86,10 @@ class Simulator:
         measure_force: Give the controller the plant's closure forces (else ``None``).
         faults: Measurement noise, dropped and delayed samples (:class:`Faults`); not with
             ``continuous``.
+        jit: Integrate with the compiled plants (:mod:`pcontrol.simulation.plants`;
+            default: yes unless ``PCONTROL_NO_JIT=1``, for robots with nq = nv and sampled
+            control); False takes the reference path (a :class:`pcontrol.State` per
+            stage). Both give the same trajectories to rounding.
     """
 
     def __init__(
@@ -97,6 +103,7 @@ class Simulator:
         continuous: bool = False,
         measure_force: bool = True,
         faults: Faults | None = None,
+        jit: bool | None = None,
     ) -> None:
         if plant_model not in ("reduced", "constraint_dynamics"):
             raise InvalidInputError(
@@ -154,6 +161,7 @@ class Simulator:
         self.continuous = continuous
         self.measure_force = measure_force
         self.faults = faults
+        self.jit = JIT_ENABLED if jit is None else bool(jit)
         self._p_true = plant.parameters
 
     # ------------------------------------------------------------------ plant
@@ -214,10 +222,14 @@ class Simulator:
         self._closure_max = 0.0
         n_steps = math.floor(duration / period + 1e-9)
         log = RunLog()
+        compiled = self.jit and not self.continuous and compiled_plant_supported(plant)
         if self.plant_model == "constraint_dynamics":
-            self._run_pinocchio(theta, theta_dot, n_steps, period, log, progress)
+            run = self._run_constraint_compiled if compiled else self._run_pinocchio
+            run(theta, theta_dot, n_steps, period, log, progress)
         elif self.continuous:
             self._run_continuous(theta, theta_dot, n_steps, log, progress)
+        elif compiled:
+            self._run_reduced_compiled(theta, theta_dot, n_steps, period, log, progress)
         else:
             self._run_sampled(theta, theta_dot, n_steps, period, log, progress)
         settings = {
@@ -236,13 +248,27 @@ class Simulator:
         return log.result(self, settings)
 
     def _log(self, log, t, state, out, fd):
+        self._log_values(
+            log,
+            t,
+            state.theta,
+            state.theta_dot,
+            state.q,
+            float(np.abs(state.residual).max()),
+            out,
+            fd.multipliers,
+            lambda: state.M_bar,
+        )
+
+    def _log_values(self, log, t, theta, theta_dot, q, residual, out, multipliers, M_bar):
+        """Log an instant; ``M_bar()`` gives the plant's reduced inertia (for V)."""
         ctrl = self.controller
         if isinstance(ctrl, AdaptiveHybridController):
-            lyap = ctrl.lyapunov(out, state.M_bar, self._p_true)
+            lyap = ctrl.lyapunov(out, M_bar(), self._p_true)
             v_total, v_motion = lyap.total, lyap.motion
         else:
             v_total = v_motion = float("nan")
-        log.add(t, state, out, fd.multipliers, v_total, v_motion)
+        log.add(t, theta, theta_dot, q, residual, out, multipliers, v_total, v_motion)
 
     def _progress(self, n_steps, progress):
         from tqdm.auto import tqdm
@@ -277,6 +303,61 @@ class Simulator:
                 for _ in range(self.substeps):
                     y = rk4(deriv, 0.0, y, h, k1=k1)
                     k1 = None
+                tau_prev = tau
+                bar.update()
+
+    def _run_reduced_compiled(self, theta, theta_dot, n_steps, period, log, progress):
+        """``_run_sampled`` on the compiled reduced plant (same sequence of evaluations)."""
+        ctrl = self.controller
+        plant = ReducedPlant(self.plant, self.plant_step)
+        plant.start(self._guess, theta_dot)
+        tau_prev = np.zeros(self.plant.n_a)
+        with self._progress(n_steps, progress) as bar:
+            for k in range(n_steps + 1):
+                t = k * period
+                now = plant.sample()
+                force = plant.multipliers(tau_prev) if self.measure_force else None
+                out = ctrl.step(t, *self._sensor(now.q, now.v, force))
+                tau = out.tau_a
+                lam = plant.multipliers(tau)
+                M_bar = plant.M_bar.copy()
+                self._log_values(
+                    log, t, now.theta, now.theta_dot, now.q, now.closure_residual, out, lam,
+                    lambda M_bar=M_bar: M_bar,
+                )  # fmt: skip
+                if k == n_steps:
+                    break
+                plant.advance(tau, self.substeps)
+                tau_prev = tau
+                bar.update()
+        self._closure_max = max(self._closure_max, plant.closure_max)
+
+    def _run_constraint_compiled(self, theta, theta_dot, n_steps, period, log, progress):
+        """``_run_pinocchio`` with the compiled RK4 stages (same sequence of evaluations)."""
+        robot, ctrl = self.plant, self.controller
+        start = robot.reduced_state(theta, theta_dot, guess=self._guess)
+        plant = ConstraintPlant(robot, self.plant_step, self.baumgarte)
+        plant.start(start.q, start.v)
+        tau_prev = np.zeros(robot.n_a)
+        idx_i, qidx_i = robot.idx_i, robot.qidx_i
+        with self._progress(n_steps, progress) as bar:
+            for k in range(n_steps + 1):
+                t = k * period
+                q, v = plant.q.copy(), plant.v.copy()
+                force = plant.dynamics(tau_prev)[1] if self.measure_force else None
+                out = ctrl.step(t, *self._sensor(q, v, force))
+                tau = out.tau_a
+                residual = plant.residual()
+                self._closure_max = max(self._closure_max, residual)
+                a0, lam = plant.dynamics(tau)
+                self._log_values(
+                    log, t, q[qidx_i], v[idx_i], q, residual, out, lam,
+                    lambda q=q: plant.reduced_inertia(q),
+                )  # fmt: skip
+                if k == n_steps:
+                    break
+                plant.advance(tau, self.substeps, a0)
+                self._closure_max = max(self._closure_max, plant.closure_max)
                 tau_prev = tau
                 bar.update()
 

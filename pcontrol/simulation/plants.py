@@ -1,0 +1,262 @@
+r"""The compiled plants: the reduced closed chain and ``pin.constraintDynamics``, RK4.
+
+:class:`ReducedPlant` is the simulator's default plant in compiled form: the same
+equations as ``Robot.reduced_state`` + :func:`pcontrol.forward_dynamics` at every
+Runge-Kutta stage (the loops re-assembled to 1e-13, the reduced dynamics of Lemma 2),
+three Pinocchio calls and three kernels a stage (:mod:`pcontrol.kernels.dynamics`), no
+:class:`pcontrol.State` built. :class:`ConstraintPlant` integrates ``pin.constraintDynamics``
+with Baumgarte terms like a bare loop would, its vector arithmetic in one kernel a stage.
+
+Both need a configuration space where q and v add (``nq == nv``: revolute and prismatic
+joints, every bundled robot); :func:`compiled_plant_supported` says so, and the simulator
+takes the reference path otherwise.
+
+Imports: numpy, pinocchio, :mod:`pcontrol.kernels`, :mod:`pcontrol.model`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from ..kernels import JIT_ENABLED
+from ..kernels import dynamics as kd
+from ..kernels.rk4 import constraint_stage, new_integrator, residual_max
+from ..model import PinocchioConstraintSolver, Robot
+from ..model.assembly import assemble
+from ..model.fused import FusedKinematics, motions_view
+
+__all__ = ["ConstraintPlant", "PlantSample", "ReducedPlant", "compiled_plant_supported"]
+
+_WORLD = pin.Convention.WORLD
+
+
+def compiled_plant_supported(robot: Robot) -> bool:
+    """Whether the compiled plants can simulate ``robot`` (numba on, nq = nv)."""
+    return JIT_ENABLED and robot.nq == robot.n
+
+
+class PlantSample(NamedTuple):
+    """The plant at a sampling instant (copies).
+
+    Attributes:
+        q: Configuration (nq,).
+        v: Joint velocities (n,).
+        theta: Independent coordinates (m,).
+        theta_dot: Their velocities (m,).
+        closure_residual: max |H(q)| [m or rad].
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    closure_residual: float
+
+
+class ReducedPlant:
+    """The closed chain in reduced coordinates (theta, theta_dot), RK4 at a fixed step.
+
+    Args:
+        robot: The true robot.
+        h: The Runge-Kutta step [s].
+        tolerance: Loops closed to this max |H| at every stage [m or rad] (up to 10 x
+            when rounding stops the Newton iteration, as :meth:`Robot.assemble`).
+    """
+
+    def __init__(self, robot: Robot, h: float, tolerance: float = 1e-13) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = data = robot.model.createData()
+        self.kin = FusedKinematics(robot, data)
+        n, m, k, nq = robot.n, robot.m, robot.k, robot.nq
+        self.tolerance = float(tolerance)
+        f = np.zeros
+        self.q, self.v, self.ys = f(nq), f(n), f(2 * m)
+        self.theta_ddot, self.M_bar, self.errors = f(m), f((m, m)), f(3)
+        self.lam = f(k)
+        self._zero = f(n)
+        self.fallbacks = 0  # stages assembled by the reference code
+        self.record = kd.new_plant(
+            (
+                self.kin.record,
+                data.M,
+                data.tau,
+                motions_view(data.v),
+                motions_view(data.a_gf),
+                np.asarray(robot.qidx_i, dtype=np.int64),
+                np.asarray(robot.idx_a, dtype=np.int64),
+                self.tolerance,
+                float(h),
+                f(2 * m),  # y
+                f((4, 2 * m)),  # k
+                0,  # stage
+                self.ys,
+                0.0,  # ts
+                self.q,
+                self.v,
+                f(nq),  # q_b
+                f((n, m)),  # J_b
+                f(n),  # jdtd_b
+                f(m),  # theta_b
+                0,  # iterations
+                np.inf,  # last_error
+                f(k),  # step
+                self.errors,
+                self.theta_ddot,
+                f(n),  # q_ddot
+                f(n),  # jdtd
+                self.M_bar,
+                f(k),  # drift
+                f(n),  # bias
+                f(m),  # rhs
+                f(k),  # lam
+                f((k, k)),  # AAT
+                f((m, m)),  # chol
+                f((len(robot.kinematics.frame_ids), 3)),  # acc
+                f((len(robot.kinematics.frame_ids), 3)),  # alpha
+            )
+        )
+
+    # ------------------------------------------------------------------ stages
+    def _assemble(self) -> None:
+        """Close the loops at the current stage input, then M and C v + N there."""
+        model, data, q, rec = self.model, self.data, self.q, self.record
+        pin.computeJointJacobians(model, data, q)
+        code = kd.newton(rec, self.tolerance)
+        fresh = False
+        while code == kd.MOVED:
+            pin.crba(model, data, q, _WORLD)  # the kinematics (and M) at the new q
+            fresh = True
+            code = kd.newton(rec, self.tolerance)
+        if code == kd.FAILED:
+            limit = 10 * self.tolerance
+            if not self.errors[0] <= limit:
+                # no progress: the reference assembly (step control, line search) from
+                # the best iterate; it raises AssemblyError for an unreachable pose
+                m = self.robot.m
+                result = assemble(
+                    self.robot, self.ys[:m].copy(), q.copy(), tolerance=self.tolerance, data=data
+                )
+                q[:] = result.q
+                limit = max(limit, result.residual)
+                self.fallbacks += 1
+            pin.crba(model, data, q, _WORLD)
+            fresh = True
+            code = kd.newton(rec, limit)
+            if code != kd.ACCEPTED:  # pragma: no cover - assemble() accepted it
+                raise RuntimeError("assembly accepted by the reference but not here")
+        if not fresh:
+            pin.crba(model, data, q, _WORLD)
+        pin.rnea(model, data, q, self.v, self._zero)
+
+    def start(self, q0: np.ndarray, theta_dot: np.ndarray) -> None:
+        """Start at an assembled configuration q0 (nq,) with independent velocities (m,)."""
+        self.errors[2] = 0.0
+        kd.start(self.record, np.ascontiguousarray(q0, dtype=float), theta_dot)
+        self._assemble()
+
+    def sample(self) -> PlantSample:
+        """The plant now (assembled at the current state)."""
+        m = self.robot.m
+        return PlantSample(
+            self.q.copy(),
+            self.v.copy(),
+            self.ys[:m].copy(),
+            self.ys[m:].copy(),
+            float(self.errors[1]),
+        )
+
+    def multipliers(self, tau_a: np.ndarray) -> np.ndarray:
+        """The closure forces lambda (k,) now under tau_a (and theta_ddot, M_bar)."""
+        kd.dynamics(self.record, tau_a)
+        kd.multipliers(self.record, tau_a, self.lam)
+        return self.lam.copy()
+
+    def advance(self, tau_a: np.ndarray, substeps: int) -> None:
+        """Integrate ``substeps`` RK4 steps with tau_a held, from the current state.
+
+        The first stage is the dynamics last computed (:meth:`multipliers` with the same
+        tau_a); on return the plant is assembled at the new state.
+        """
+        rec = self.record
+        first = True
+        for _ in range(substeps):
+            for _stage in range(4):
+                if not first:
+                    self._assemble()
+                    kd.dynamics(rec, tau_a)
+                first = False
+                kd.stage_done(rec)
+        self._assemble()
+
+    @property
+    def closure_max(self) -> float:
+        """The largest max |H| at any accepted stage since :meth:`start`."""
+        return float(self.errors[2])
+
+
+class ConstraintPlant:
+    """``pin.constraintDynamics`` with Baumgarte terms, state (q, v), RK4 at a fixed step.
+
+    Args:
+        robot: The true robot.
+        h: The Runge-Kutta step [s].
+        baumgarte: ``(Kp, Kd)`` [1/s^2, 1/s].
+    """
+
+    def __init__(self, robot: Robot, h: float, baumgarte: tuple[float, float]) -> None:
+        self.robot = robot
+        self.solver = PinocchioConstraintSolver(robot, baumgarte=baumgarte)
+        self.model = robot.model
+        self.kin = FusedKinematics(robot, robot.model.createData())
+        n, nq = robot.n, robot.nq
+        self.q, self.v = np.zeros(nq), np.zeros(n)
+        self.tau = np.zeros(n)
+        self.integrator = new_integrator((np.zeros((4, 2 * n)), np.zeros(2 * n), float(h), 0))
+
+    def start(self, q0: np.ndarray, v0: np.ndarray) -> None:
+        """Start at (q0, v0)."""
+        self.q[:] = q0
+        self.v[:] = v0
+        self.closure_max = 0.0
+
+    def dynamics(self, tau_a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q_ddot (n,), lambda (k,)) at the current (q, v) for actuator torques tau_a."""
+        return self.solver.solve(self.q, self.v, self.robot.S @ tau_a)
+
+    def residual(self) -> float:
+        """max |H(q)| at the current q."""
+        pin.forwardKinematics(self.model, self.kin.data, self.q)
+        return float(residual_max(self.kin.record))
+
+    def reduced_inertia(self, q: np.ndarray) -> np.ndarray:
+        """The plant's M_bar = J^T M J (m, m) at an assembled q (nq,)."""
+        data = self.kin.data
+        pin.crba(self.model, data, q, _WORLD)  # M, the joint Jacobians, the placements
+        out = np.empty((self.robot.m, self.robot.m))
+        kd.reduced_inertia(self.kin.record, data.M, out)
+        return out
+
+    def advance(self, tau_a: np.ndarray, substeps: int, a0: np.ndarray) -> None:
+        """Integrate ``substeps`` RK4 steps with tau_a held; a0: q_ddot now (first stage)."""
+        solver = self.solver
+        model, data, models, datas, settings = (
+            self.model,
+            solver.data,
+            solver.models,
+            solver.datas,
+            solver.settings,
+        )
+        q, v, tau, rec = self.q, self.v, self.tau, self.integrator
+        tau[:] = self.robot.S @ tau_a
+        a = a0
+        for _ in range(substeps):
+            for stage in range(4):
+                if stage or a is None:
+                    a = pin.constraintDynamics(model, data, q, v, tau, models, datas, settings)
+                constraint_stage(rec, q, v, a)
+                a = None
+            self.closure_max = max(self.closure_max, self.residual())

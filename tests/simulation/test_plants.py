@@ -1,0 +1,89 @@
+"""The compiled plants equal the reference plants: same trajectories to 1e-12."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pcontrol
+from pcontrol import AdaptiveHybridController, ComputedTorqueController, Faults, Simulator
+from pcontrol.model import perturb_parameters
+from pcontrol.simulation.plants import ReducedPlant
+
+FIELDS = ("theta", "theta_dot", "q", "tau_a", "u", "gamma", "multipliers", "p_hat", "lyapunov")
+
+
+def assert_same_runs(a, b, tol=1e-12):
+    for name in FIELDS:
+        x, y = getattr(a, name), getattr(b, name)
+        scale = max(1.0, float(np.nanmax(np.abs(y), initial=0.0)))
+        assert np.nanmax(np.abs(x - y), initial=0.0) <= tol * scale, name
+    assert list(a.status) == list(b.status)
+    if a.settings["plant_model"] == "reduced":
+        assert a.closure_residual_max <= 1e-12
+        assert b.closure_residual_max <= 1e-12
+
+
+def both(robot, make, duration, **options):
+    runs = [
+        Simulator(robot, make(jit), jit=jit, **options).run(duration, check=False)
+        for jit in (True, False)
+    ]
+    return runs
+
+
+def test_reduced_plant_equals_the_reference(robot):
+    """Every bundled robot: the adaptive law on the compiled and the reference reduced
+    plants, 0.3 s (300 RK4 steps with 1200 assemblies)."""
+    traj = robot.reference_trajectory()
+    wrong = perturb_parameters(robot.model, relative_error=0.1)
+
+    def make(jit):
+        return AdaptiveHybridController(robot, traj, wrong, jit=jit)
+
+    fast, reference = both(robot, make, 0.3)
+    assert_same_runs(fast, reference)
+
+
+@pytest.mark.parametrize("name", ["redundant_2dof", "dual_arm"])
+def test_constraint_plant_equals_the_reference(name):
+    """pin.constraintDynamics with Baumgarte terms: compiled stages, same trajectory (a
+    point closure and a weld)."""
+    robot = pcontrol.load_robot(name)
+    traj = robot.reference_trajectory()
+
+    def make(jit):
+        return ComputedTorqueController(robot, traj, robot.parameters, jit=jit)
+
+    fast, reference = both(robot, make, 0.3, plant_model="constraint_dynamics")
+    assert_same_runs(fast, reference)
+    assert fast.closure_residual_max == pytest.approx(reference.closure_residual_max, abs=1e-15)
+
+
+def test_options_in_the_compiled_loop(seed_robot):
+    """Faults, no force measurement, several RK4 steps per period: the same."""
+    traj = pcontrol.paper_trajectory()
+    wrong = perturb_parameters(seed_robot.model, relative_error=0.3, seed=4)
+    faults = Faults(position_noise=1e-5, velocity_noise=1e-4, force_noise=0.01, seed=3)
+
+    def make(jit):
+        return AdaptiveHybridController(seed_robot, traj, wrong, period=0.005, jit=jit)
+
+    for options in ({"faults": faults}, {"measure_force": False, "plant_step": 2.5e-4}):
+        assert_same_runs(*both(seed_robot, make, 0.2, **options))
+
+
+def test_assembly_falls_back_to_the_reference_iteration(seed_robot, rng):
+    """When Newton without step control does not converge from a poor guess, the stage is
+    assembled by the reference iteration (line search): still on the manifold."""
+    robot = seed_robot
+    plant = ReducedPlant(robot, 1e-3)
+    theta = robot.home[robot.qidx_i]
+    for _ in range(30):
+        guess = robot.home.copy()
+        guess[robot.idx_d] += rng.uniform(-0.6, 0.6, robot.k)
+        guess[robot.qidx_i] = theta
+        plant.start(guess, np.zeros(robot.m))
+        assert np.abs(robot.residual(plant.q)).max() <= 1e-12
+        assert plant.sample().closure_residual <= 1e-12
+    assert plant.fallbacks > 0
