@@ -56,8 +56,20 @@ def test_controller_step_quick(tmp_path):
     data = run_quick("controller_step", tmp_path)
     names = [row["what"] for row in data["step"]]
     assert names[0].startswith("kernel floor")
-    assert "step, min_norm" in names
-    assert all(row["sim_per_wall"] > 0 for row in data["simulator"])
+    assert {"step, min_norm, fused", "step, min_norm, numpy path"} <= set(names)
+    assert all(row["median_us"] > 0 for row in data["step"])
+    assert len(data["block_ratios"]["fused min_norm / kernel floor"]) >= 2
+
+
+def test_simulation_quick(tmp_path):
+    data = run_quick("simulation", tmp_path)
+    plants = {row["plant"]: row for row in data["rows"]}
+    assert "pcontrol reduced plant (default), compiled" in plants
+    assert all(row["sim_per_wall"] > 0 for row in data["rows"])
+    # the same scenario on every plant: the same tracking to a fraction of a milliradian
+    # (MuJoCo's soft loops differ more)
+    errors = [r["rms_error_mrad"] for r in data["rows"] if not r["plant"].startswith("MuJoCo")]
+    assert max(errors) - min(errors) < 0.1
 
 
 def test_scaling_quick(tmp_path):

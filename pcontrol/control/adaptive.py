@@ -17,6 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InvalidInputError
+from ..kernels import compiled
 from ..kernels.control import ADAPTIVE, clip_box
 from ..model import Robot
 from ..model.parameters import n_parameters, parameter_scales
@@ -32,6 +33,8 @@ __all__ = [
     "default_parameter_bounds",
 ]
 
+
+_CLIP: list = []  # clip_box compiled for float64 C vectors, at the first projection
 
 DEFAULT_ADAPTATION = 20.0
 """Default relative adaptation rate gamma: Gamma^-1 = gamma * diag(parameter_scales**2)."""
@@ -195,8 +198,10 @@ class AdaptiveHybridController(HybridControllerBase):
         """
         if self._bounds is not None:
             n_p = self._p0.size
-            if self.jit:
-                clip_box(x[:n_p], self._bounds[0], self._bounds[1])
+            if self.jit and x.flags.c_contiguous and x.dtype == np.float64:
+                if not _CLIP:
+                    _CLIP.append(compiled(clip_box, x, x, x))
+                _CLIP[0](x[:n_p], self._bounds[0], self._bounds[1])
             else:
                 np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
         return x

@@ -28,6 +28,7 @@ Imports: numpy, pinocchio, :mod:`pcontrol.errors`, :mod:`pcontrol.kernels`,
 from __future__ import annotations
 
 import itertools
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -43,34 +44,27 @@ from ..distribution import (
 from ..distribution.fallback import infeasible
 from ..distribution.problem import _check_rank
 from ..errors import SingularConfigurationError
+from ..kernels import compiled as kc_compiled
 from ..kernels import control as kc
 from ..model import Conditioning, SingularityThresholds
 from ..model.fused import FusedKinematics
 from ..model.state import reduced_inertia
-from ..trajectory import ReferenceSample
+from ..trajectory import ReferenceSample, Sinusoid
 from ..validation import as_vector
+from .base import ControlOutput
 
 if TYPE_CHECKING:
-    from .base import ControlOutput, HybridControllerBase
+    from .base import HybridControllerBase
 
 __all__ = ["FusedStep"]
 
+_NDARRAY = np.ndarray
+_F64 = np.dtype(np.float64)
 _STATUSES = (
     DistributionStatus.OK,
     DistributionStatus.SATURATED,
     DistributionStatus.INFEASIBLE,
 )
-_F64 = np.dtype(np.float64)
-
-
-def _fast(value: Any, size: int) -> bool:
-    """Whether value is already a float64 array of shape (size,) (no conversion needed)."""
-    return (
-        type(value) is np.ndarray
-        and value.dtype == _F64
-        and value.shape == (size,)
-        and value.flags.c_contiguous
-    )
 
 
 class FusedStep:
@@ -128,9 +122,20 @@ class FusedStep:
         self.P_x, self.A_x = f(n_a * (n_a + 1) // 2), f(n_a * (m + 1))
         self.q_qp, self.l_qp, self.u_qp = f(n_a), f(m + n_a), f(m + n_a)
         self.residual = f(1)
+        traj = cfg.trajectory
+        sinusoid = type(traj) is Sinusoid
+        self.sinusoid = sinusoid
         self.record = kc.new_step(
             (
                 self.kin.record,
+                sinusoid,
+                *(
+                    np.ascontiguousarray(getattr(traj, name), dtype=float) if sinusoid else f(m)
+                    for name in ("offset", "amplitude", "frequency", "phase")
+                ),
+                f(m),  # position
+                f(m),  # velocity
+                f(m),  # acceleration
                 np.asarray(robot.qidx_i, dtype=np.int64),
                 np.asarray(robot.idx_a, dtype=np.int64),
                 law,
@@ -210,10 +215,38 @@ class FusedStep:
         self._zero_n = np.zeros(n)
         self._zero_k = np.zeros(k)
         self._no_force = np.zeros(0)
-        # the output vector: tau_a, u, gamma, e_m, r, e_f, p_hat
-        bounds = np.cumsum([0, n_a, m, r, m, n_r, k, n_p])
+        self._q_shape, self._v_shape = (robot.nq,), (n,)
+        self._x_size = controller._x.size
+        self._force_term = rho > 0.0
+        self._plain = plain
+        # the output vector: tau_a, u, gamma, e_m, r, e_f, p_hat (, the reference sample)
+        bounds = np.cumsum([0, n_a, m, r, m, n_r, k, n_p] + ([m, m, m] if sinusoid else []))
         self._slices = [slice(int(a), int(b)) for a, b in itertools.pairwise(bounds)]
         self._size = int(bounds[-1])
+        # the compiled entry points (no dispatch per call: the argument types are fixed)
+        q0, x0 = np.zeros(robot.nq), controller._x
+        Y = np.zeros((n, 10 * (self.model.njoints - 1)))
+        self._prepare = kc_compiled(
+            kc.prepare,
+            self.record,
+            0.0,
+            q0,
+            self._zero_n,
+            self.u,
+            self.u,
+            self.u,
+            x0,
+            self._zero_k,
+            self._zero_k,
+        )
+        self._finish = kc_compiled(
+            kc.finish, self.record, Y, Y, Y, x0, self._zero_k, x0, np.zeros(self._size)
+        )
+        self._accept_qp = (
+            kc_compiled(kc.accept_qp, self.record, self.u, 1.0, np.zeros(self._size))
+            if method == kc.QP_IN_PLACE
+            else kc.accept_qp
+        )
         thresholds = cfg.thresholds
         self._warn = float(thresholds.warn)
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
@@ -223,59 +256,86 @@ class FusedStep:
         """One step (``controller.step``); None when the reference path must take it."""
         ctrl = self.controller
         cfg = ctrl.cfg
-        n, k, m, n_a, _, _ = self.sizes
-        robot = self.robot
-        if not _fast(q, robot.nq):
-            q = as_vector(q, robot.nq, "q")
-        if not _fast(v, n):
-            v = as_vector(v, n, "v")
+        # the public boundary: float64 arrays here (Pinocchio's inputs of their shape),
+        # sizes, layouts and finite values in the kernel; anything else is converted
+        # (or rejected) by the reference path's validation
+        if not (q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == self._q_shape):
+            q = as_vector(q, self.robot.nq, "q")
+        if not (v.__class__ is _NDARRAY and v.dtype is _F64 and v.shape == self._v_shape):
+            v = as_vector(v, self.robot.n, "v")
         if force is None:
             force_arr = self._no_force
-        elif _fast(force, k):
+        elif force.__class__ is _NDARRAY and force.dtype is _F64:
             force_arr = force
         else:
-            force_arr = as_vector(force, k, "measured constraint force")
-        ref = cfg.trajectory(t)
-        if not (_fast(ref[0], m) and _fast(ref[1], m) and _fast(ref[2], m)):
-            ref = ctrl._reference(t)
+            force_arr = as_vector(force, self.robot.k, "measured constraint force")
+        if self.sinusoid:
+            t = float(t)
+            if not math.isfinite(t):
+                cfg.trajectory(t)  # raises its error
+            ref = None
+            position = velocity = acceleration = self._no_force
+        else:
+            ref = cfg.trajectory(t)
+            position, velocity, acceleration = ref[0], ref[1], ref[2]
+            if not (
+                position.__class__ is _NDARRAY
+                and velocity.__class__ is _NDARRAY
+                and acceleration.__class__ is _NDARRAY
+                and position.dtype is _F64
+                and velocity.dtype is _F64
+                and acceleration.dtype is _F64
+            ):
+                ref = ctrl._reference(t)
+                position, velocity, acceleration = ref
+        return self._step(t, q, v, force_arr, ref, position, velocity, acceleration)
+
+    def _step(self, t, q, v, force_arr, ref, position, velocity, acceleration):
+        """The step after the first checks (see :meth:`step`)."""
+        ctrl = self.controller
+        cfg = ctrl.cfg
         desired = cfg.force_law.desired
-        lam_d = self._zero_k if desired is None else cfg.force_law.desired_at(t, k)
+        lam_d = self._zero_k if desired is None else cfg.force_law.desired_at(t, self.sizes[1])
         model, data, rec = self.model, self.data, self.record
         x = ctrl._x
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        flags = kc.prepare(rec, q, v, ref[0], ref[1], ref[2], x, force_arr, lam_d)
+        flags = self._prepare(rec, t, q, v, position, velocity, acceleration, x, force_arr, lam_d)
         if flags & ~(kc.RANK_J_A | kc.ONE_CALL):
-            self._invalid(flags, t, q, v, force)
+            return self._invalid(flags, t, q, v, force_arr, ref, (position, velocity, acceleration))
         conditioning = self._policy()
         if conditioning is False:
             return None  # damped near a singularity: the reference path
         if flags & kc.RANK_J_A:
-            _check_rank(np.linalg.svd(self.J_a, compute_uv=False), n_a, m)
+            _check_rank(np.linalg.svd(self.J_a, compute_uv=False), self.sizes[3], self.sizes[2])
+        regressor = pin.computeJointTorqueRegressor
         if flags & kc.ONE_CALL:
-            Y1 = pin.computeJointTorqueRegressor(model, data, q, v, self.acc)
-            Y2 = Y1
+            Y1 = Y2 = regressor(model, data, q, v, self.acc)
         else:
-            Y1 = pin.computeJointTorqueRegressor(model, data, q, self.x1, self.a_half)
-            Y2 = pin.computeJointTorqueRegressor(model, data, q, self.x2, self._zero_n)
+            Y1 = regressor(model, data, q, self.x1, self.a_half)
+            Y2 = regressor(model, data, q, self.x2, self._zero_n)
         Y3 = Y1
-        if cfg.force_law.weight > 0:
-            Y3 = pin.computeJointTorqueRegressor(model, data, q, v, self.qdd_ref)
-        x_next = np.empty_like(x)
+        if self._force_term:
+            Y3 = regressor(model, data, q, v, self.qdd_ref)
+        x_next = np.empty(self._x_size)
         out = np.empty(self._size)
-        status = kc.finish(rec, Y1, Y2, Y3, x, lam_d, x_next, out)
+        status = self._finish(rec, Y1, Y2, Y3, x, lam_d, x_next, out)
         if status <= kc.SATURATED:
-            status_value, residual = _STATUSES[status], self.residual[0]
+            status_value, residual = _STATUSES[status], float(self.residual[0])
         else:
             status_value, residual = self._distribute(status, q, x, out)
         ctrl._x = ctrl.project(x_next)
         s = self._slices
-        return ctrl._output(
+        if ref is None:
+            ref = ReferenceSample(out[s[7]], out[s[8]], out[s[9]])
+        elif type(ref) is not ReferenceSample:
+            ref = ReferenceSample(*ref)
+        return ControlOutput(
             out[s[0]],
             out[s[1]],
             out[s[2]],
             status_value,
             residual,
-            ref if type(ref) is ReferenceSample else ReferenceSample(*ref),
+            ref,
             out[s[3]],
             out[s[4]],
             out[s[5]],
@@ -302,8 +362,12 @@ class FusedStep:
                 return False
         return Conditioning(cd, ca)
 
-    def _invalid(self, flags: int, t: float, q, v, force) -> None:
-        """Raise what the reference path raises for a non-finite input or a singular A_d."""
+    def _invalid(self, flags: int, t: float, q, v, force, ref, sample) -> ControlOutput | None:
+        """A singular A_d, or inputs the kernel refused.
+
+        Raise what the reference path raises, or convert them (sizes are checked, other
+        layouts copied) and step.
+        """
         ctrl = self.controller
         robot = self.robot
         if flags & kc.SINGULAR_A_D:
@@ -315,6 +379,18 @@ class FusedStep:
                 condition=np.inf,
                 threshold=robot.singularity.error,
             )
+        if flags >= kc.LAYOUT:  # a size is checked here, another layout is copied
+            which = flags - kc.LAYOUT
+            if which == 0:
+                q = np.ascontiguousarray(q)
+            elif which == 1:
+                v = np.ascontiguousarray(v)
+            elif which == 5:
+                force = np.ascontiguousarray(as_vector(force, robot.k, "measured constraint force"))
+            else:
+                ref = ReferenceSample(*(np.ascontiguousarray(p) for p in ctrl._reference(t)))
+                sample = ref
+            return self._step(t, q, v, force, ref, *sample)
         which = flags - kc.NONFINITE
         if which == 0:
             as_vector(q, robot.nq, "q")
@@ -359,16 +435,18 @@ class FusedStep:
         p_hat = x[: self.sizes[5]].copy()
         n_a, m = self.sizes[3], self.sizes[2]
         if status == kc.NEEDS_QP:
+            plain = self._plain  # H = I and c = 0 stay what OSQP was set up with
             solution = distributor.solve_in_place(
-                self.P_x,
+                None if plain else self.P_x,
                 self.A_x,
-                self.q_qp,
+                None if plain else self.q_qp,
                 self.l_qp,
                 self.u_qp,
                 (n_a, m),
                 lambda: self.problem(q, p_hat),
+                clipped=True,
             )
-            if solution is not None and kc.accept_qp(
+            if solution is not None and self._accept_qp(
                 self.record, solution, distributor.tolerance, out
             ):
                 return DistributionStatus.OK, float(self.residual[0])

@@ -15,7 +15,10 @@ import scipy.sparse
 from .problem import Distribution, DistributionProblem, DistributionStatus
 from .qp import QuadraticProgram
 
-__all__ = ["InPlaceOSQP"]
+__all__ = ["OSQP_INFINITY", "InPlaceOSQP"]
+
+OSQP_INFINITY = 1e30
+"""OSQP's infinity (``OSQP_INFTY``): bounds beyond it are clipped to it (checked at setup)."""
 
 
 class InPlaceOSQP(QuadraticProgram):
@@ -68,6 +71,8 @@ class InPlaceOSQP(QuadraticProgram):
         )
         low, high = self._bounds(problem)
         solver = osqp.OSQP()
+        if solver.constant("OSQP_INFTY") != OSQP_INFINITY:  # pragma: no cover
+            raise RuntimeError("this OSQP has another infinity than pcontrol assumes")
         settings = {k: v for k, v in self.settings.items() if k != "raise_error"}
         solver.setup(
             P, problem.gradient.copy(), A, low, high, verbose=False, warm_starting=True, **settings
@@ -88,25 +93,41 @@ class InPlaceOSQP(QuadraticProgram):
 
     def solve_in_place(
         self,
-        P_x: np.ndarray,
+        P_x: np.ndarray | None,
         A_x: np.ndarray,
-        q: np.ndarray,
+        q: np.ndarray | None,
         low: np.ndarray,
         high: np.ndarray,
         shape: tuple[int, int],
         problem: Callable[[], DistributionProblem],
+        clipped: bool = False,
     ) -> np.ndarray | None:
         """Update OSQP with these numbers and solve; the solution x, or None on failure.
 
         The numbers are the class's sparsity pattern (the upper triangle of H in CSC
-        order, the columns of [J_a^T; I]), q = c and the bounds; ``problem()`` gives the
-        problem when OSQP must be set up (first call, or another size). The compiled
-        step fills them in place (:func:`pcontrol.kernels.distribution.qp_arrays`).
+        order, the columns of [J_a^T; I]), q = c and the bounds; ``P_x`` or ``q`` None:
+        unchanged since the last call. ``problem()`` gives the problem when OSQP must be
+        set up (first call, or another size). ``clipped``: the bounds are already within
+        +-OSQP_INFTY (what OSQP's ``update`` clips them to). The compiled step fills them
+        in place (:func:`pcontrol.kernels.distribution.qp_arrays`).
         """
         if self._osqp is None or self._shape != shape:
             self._setup(problem())
         else:
-            self._osqp.update(Px=P_x, Ax=A_x, q=q, l=low, u=high)
+            solver = self._osqp
+            if not clipped:
+                low = np.maximum(low, -OSQP_INFINITY)
+                high = np.minimum(high, OSQP_INFINITY)
+            raw = getattr(solver, "_solver", None)
+            if raw is not None:
+                # OSQP's own update, without the Python wrapper's per-call work (about
+                # 7 us: constant lookups, copies, its derivative cache, which is unused)
+                raw.update_data_vec(q=q, l=low, u=high)
+                raw.update_data_mat(P_x=P_x, P_i=None, A_x=A_x, A_i=None)
+            else:  # pragma: no cover - another OSQP interface
+                solver.update(Ax=A_x, l=low, u=high, **({} if q is None else {"q": q}))
+                if P_x is not None:
+                    solver.update(Px=P_x)
         try:
             res = self._osqp.solve(raise_error=False)
             solved = res.info.status_val in (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE

@@ -9,6 +9,6 @@ It may import numpy and numba only (nothing else of pcontrol): it is part of the
 foundation layer.
 """
 
-from ._jit import CACHE_DIR, JIT_ENABLED, cache_directory, jit, structure
+from ._jit import CACHE_DIR, JIT_ENABLED, cache_directory, compiled, jit, structure
 
-__all__ = ["CACHE_DIR", "JIT_ENABLED", "cache_directory", "jit", "structure"]
+__all__ = ["CACHE_DIR", "JIT_ENABLED", "cache_directory", "compiled", "jit", "structure"]

@@ -21,7 +21,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-__all__ = ["CACHE_DIR", "JIT_ENABLED", "cache_directory", "jit", "structure"]
+__all__ = ["CACHE_DIR", "JIT_ENABLED", "cache_directory", "compiled", "jit", "structure"]
 
 _HERE = Path(__file__).resolve().parent
 
@@ -97,18 +97,27 @@ if JIT_ENABLED and _FOLDER is not None:
     numba.core.config.CACHE_DIR = str(_FOLDER)  # numba may have been imported before
 
 
-def jit(func: Callable[..., Any]) -> Callable[..., Any]:
+def jit(func: Callable[..., Any] | None = None, *, inline: bool = False) -> Any:
     """Compile ``func`` with numba (nopython, cached, numpy's float semantics).
 
     ``error_model="numpy"``: a float division by zero gives inf or NaN as in numpy (the
-    kernels check for them) instead of raising. Without numba (or with
-    ``PCONTROL_NO_JIT=1``) the function is returned as it is.
+    kernels check for them) instead of raising. ``inline=True`` (``@jit(inline=True)``)
+    inlines the function into its compiled callers (small helpers: a call between compiled
+    functions costs more than their work). Without numba (or with ``PCONTROL_NO_JIT=1``)
+    the function is returned as it is.
     """
+    if func is None:
+        return lambda f: jit(f, inline=inline)
     if not JIT_ENABLED:
         return func
     import numba
 
-    return numba.njit(cache=_HOW != "none", error_model="numpy", nogil=True)(func)
+    return numba.njit(
+        cache=_HOW != "none",
+        error_model="numpy",
+        nogil=True,
+        inline="always" if inline else "never",
+    )(func)
 
 
 class _Plain:
@@ -163,3 +172,19 @@ def structure(name: str, fields: tuple[str, ...], module: str) -> type:
     namespace[type_name] = type_cls
     namespace[name] = proxy
     return proxy
+
+
+def compiled(kernel: Callable[..., Any], *examples: Any) -> Callable[..., Any]:
+    """The compiled function of ``kernel`` for arguments of the types of ``examples``.
+
+    Loaded from numba's cache (or compiled) now; calling it skips the dispatcher's type
+    resolution, which costs about 1 us a call for a record argument. The caller must
+    then always pass arguments of exactly these types (records of the same kind, arrays
+    of the same dtype, dimension and C layout): the hot loops do. Without numba, the
+    function itself.
+    """
+    if not JIT_ENABLED:
+        return kernel
+    import numba
+
+    return kernel.compile(tuple(numba.typeof(a) for a in examples))

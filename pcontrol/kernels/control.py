@@ -75,6 +75,7 @@ QP_IN_PLACE = 2
 OTHER = 3  # a distributor called from Python with a DistributionProblem
 # prepare's flags
 NONFINITE = 1  # + the index of the input: q, v, position, velocity, acceleration, force
+LAYOUT = 8  # an input of the wrong size, or not contiguous
 SINGULAR_A_D = 16
 RANK_J_A = 32
 ONE_CALL = 64  # one regressor call suffices (w = v)
@@ -84,6 +85,16 @@ NEEDS_PYTHON = 11
 
 STEP_FIELDS = (
     "kin",
+    # the reference when it is a pcontrol.Sinusoid: offset, amplitude, frequency, phase
+    # (m,) each (sinusoid False: the caller passes the sample); its sample (m,) x 3
+    "sinusoid",
+    "sin_offset",
+    "sin_amplitude",
+    "sin_frequency",
+    "sin_phase",
+    "position",
+    "velocity",
+    "acceleration",
     # the robot and the law (constant)
     "qidx_i",
     "idx_a",
@@ -180,6 +191,12 @@ def _finite(x: np.ndarray) -> bool:
     return True
 
 
+@jit(inline=True)
+def _contiguous(x: np.ndarray, size: int) -> bool:
+    """Size ``size`` and unit stride (the compiled code indexes as if contiguous)."""
+    return x.shape[0] == size and (size <= 1 or x.strides[0] == 8)
+
+
 @jit
 def _commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> None:
     """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a)."""
@@ -259,6 +276,7 @@ def _matvec(M: np.ndarray, x: np.ndarray, out: np.ndarray, sign: float) -> None:
 @jit
 def prepare(
     st,
+    t: float,
     q: np.ndarray,
     v: np.ndarray,
     position: np.ndarray,
@@ -268,12 +286,54 @@ def prepare(
     force: np.ndarray,
     lam_d: np.ndarray,
 ) -> int:
-    """The step up to the regressor (see the module docstring); force (k,) or (0,): none.
+    """The step up to the regressor (see the module docstring).
+
+    Args:
+        st: The record.
+        t: The time [s] (the sinusoid's argument).
+        q: The configuration (nq,).
+        v: The velocities (n,).
+        position: The reference position (m,), or (0,) when the record evaluates its
+            sinusoid (the sample then goes to the record's ``position``, ``velocity``,
+            ``acceleration``).
+        velocity: The reference velocity (m,) (or (0,)).
+        acceleration: The reference acceleration (m,) (or (0,)).
+        x: The internal state [p_hat; e_f] (n_p + k,).
+        force: The measured closure forces (k,), or (0,): none.
+        lam_d: The desired closure forces (k,).
 
     Returns:
-        0, or flags: NONFINITE + index of a non-finite input (q, v, position, velocity,
-        acceleration, force), SINGULAR_A_D, RANK_J_A, ONE_CALL.
+        0, or flags: LAYOUT + index of an input of the wrong size or layout, NONFINITE +
+        index of a non-finite one (q, v, position, velocity, acceleration, force),
+        SINGULAR_A_D, RANK_J_A, ONE_CALL.
     """
+    kin = st.kin
+    m = kin.J.shape[1]
+    k = kin.A.shape[0]
+    if st.sinusoid:
+        offset, amplitude, frequency, phase = (
+            st.sin_offset, st.sin_amplitude, st.sin_frequency, st.sin_phase
+        )  # fmt: skip
+        position, velocity, acceleration = st.position, st.velocity, st.acceleration
+        for j in range(m):  # pcontrol.Sinusoid.__call__
+            w = frequency[j]
+            arg = w * t + phase[j]
+            sn, cs = math.sin(arg), math.cos(arg)
+            position[j] = offset[j] + amplitude[j] * sn
+            velocity[j] = amplitude[j] * w * cs
+            acceleration[j] = -amplitude[j] * w * w * sn
+    if not _contiguous(q, q.shape[0]):
+        return LAYOUT
+    if not _contiguous(v, v.shape[0]):
+        return LAYOUT + 1
+    if not _contiguous(position, m):
+        return LAYOUT + 2
+    if not _contiguous(velocity, m):
+        return LAYOUT + 3
+    if not _contiguous(acceleration, m):
+        return LAYOUT + 4
+    if not (_contiguous(force, k) or force.shape[0] == 0):
+        return LAYOUT + 5
     if not _finite(q):
         return NONFINITE
     if not _finite(v):
@@ -286,12 +346,10 @@ def prepare(
         return NONFINITE + 4
     if not _finite(force):
         return NONFINITE + 5
-    kin = st.kin
     if closure_kinematics(kin, v):
         return SINGULAR_A_D
     J, J_dot, idx_i, idx_a = kin.J, kin.J_dot, kin.idx_i, st.idx_a
-    n, m = J.shape
-    k = kin.A.shape[0]
+    n = J.shape[0]
     n_a = idx_a.shape[0]
     r = n_a - m
     theta, theta_dot, J_a = st.theta, st.theta_dot, st.J_a
@@ -326,7 +384,9 @@ def prepare(
     if has_force:
         _commandable(st, force, lam_d, e_f)
     else:
-        st.e_f_dot[:] = 0.0
+        e_f_dot = st.e_f_dot
+        for i in range(k):
+            e_f_dot[i] = 0.0
     # the motion law, up to the regressor's arguments
     e_m, e_m_dot, v_r, a_r = st.e_m, st.e_m_dot, st.v_r, st.a_r
     for j in range(m):
@@ -400,8 +460,9 @@ def finish(
         x: The internal state [p_hat; e_f].
         lam_d: The desired closure forces lambda_d (k,) (used when rho > 0).
         x_next: Output: x + T x_dot, before the projection.
-        out: Output: [tau_a, u, gamma, e_m, r, e_f, p_hat] (tau_a and gamma when the
-            status is OK or SATURATED; see :func:`write_torques`).
+        out: Output: [tau_a, u, gamma, e_m, r, e_f, p_hat] and with the sinusoid
+            [position, velocity, acceleration] (tau_a and gamma when the status is OK or
+            SATURATED; see :func:`write_torques`).
 
     Returns:
         A distribution status (OK, SATURATED, INFEASIBLE: the fallback is needed),
@@ -438,7 +499,8 @@ def finish(
             s += Y_bar[j, c] * x[c]
         u[j] = s
     p_dot = st.p_dot
-    p_dot[:] = 0.0
+    for c in range(n_p):
+        p_dot[c] = 0.0
     if st.law == ADAPTIVE:
         _matvec(st.gain2, r, u, -1.0)
         if st.adapting:
@@ -475,7 +537,9 @@ def finish(
     if r_ and not st.plain:
         optimal_gamma(N, H, c, st.tau_p, st.Hr, st.gamma_opt, st.work_a)
     else:
-        st.gamma_opt[:] = 0.0
+        gamma_opt = st.gamma_opt
+        for i in range(r_):
+            gamma_opt[i] = 0.0
     if st.method == MIN_NORM:
         status = minimum_norm(
             st.tau_p, N, st.gamma_opt, st.plain, st.lower, st.upper, scale, st.tau
@@ -524,6 +588,12 @@ def _write_outputs(st, x: np.ndarray, out: np.ndarray) -> None:
     at += k
     for c in range(n_p):
         out[at + c] = x[c]
+    if st.sinusoid:
+        at += n_p
+        for j in range(m):
+            out[at + j] = st.position[j]
+            out[at + m + j] = st.velocity[j]
+            out[at + 2 * m + j] = st.acceleration[j]
 
 
 @jit

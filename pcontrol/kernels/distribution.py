@@ -237,7 +237,7 @@ def qp_arrays(
 
     P_x: the upper triangle of H in CSC order (``p_rows``, ``p_cols``); A_x: the columns
     of [J_a^T; I] (each actuator's row of J_a, then 1); q = c; bounds [u; lower] and
-    [u; upper].
+    [u; upper], clipped to +-OSQP_INFTY (1e30) as OSQP's update does.
     """
     for i in range(p_rows.shape[0]):
         P_x[i] = H[p_rows[i], p_cols[i]]
@@ -247,11 +247,11 @@ def qp_arrays(
             A_x[a * (m + 1) + j] = J_a[a, j]
         A_x[a * (m + 1) + m] = 1.0
         q[a] = c[a]
-        low[m + a] = lower[a]
-        high[m + a] = upper[a]
+        low[m + a] = max(lower[a], -1e30)
+        high[m + a] = min(upper[a], 1e30)
     for j in range(m):
-        low[j] = u[j]
-        high[j] = u[j]
+        low[j] = min(max(u[j], -1e30), 1e30)
+        high[j] = low[j]
 
 
 @jit

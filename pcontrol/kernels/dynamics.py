@@ -44,6 +44,8 @@ __all__ = [
     "new_plant",
     "newton",
     "reduced_inertia",
+    "set_input",
+    "stage",
     "stage_done",
     "start",
 ]
@@ -55,7 +57,7 @@ MAX_NEWTON = 8
 
 PLANT_FIELDS = (
     "kin",
-    # Pinocchio's data, as views: M (n, n), tau (n,) (rnea), v and a_gf (n_joints, 6)
+    # Pinocchio's data, as views: M (n, n), tau (n,), v and a_gf (n_joints, 6)
     "M0",
     "tau0",
     "V0",
@@ -129,6 +131,19 @@ def start(pl, q0: np.ndarray, theta_dot: np.ndarray) -> None:
     pl.ts = 0.0
     pl.iterations = 0
     pl.last_error = np.inf
+
+
+@jit
+def set_input(pl, theta: np.ndarray, theta_dot: np.ndarray) -> None:
+    """Set the stage input (theta, theta_dot) (m,), (m,).
+
+    The dependent coordinates are kept: a zero-order prediction from the last configuration.
+    """
+    m = theta.shape[0]
+    for j in range(m):
+        pl.ys[j] = theta[j]
+        pl.ys[m + j] = theta_dot[j]
+        pl.q[pl.qidx_i[j]] = theta[j]
 
 
 @jit
@@ -243,10 +258,11 @@ def dynamics(pl, tau_a: np.ndarray) -> None:
             drift[i] = alpha[f2, axis - 3] - alpha[f1, axis - 3]
     # Jdot theta_dot: 0 on the independent rows, -A_d^-1 (Adot v) on the dependent ones
     lu_solve(kin.lu, kin.piv, drift)
-    jdtd = pl.jdtd
-    jdtd[:] = 0.0
+    jdtd, idx_i, idx_d = pl.jdtd, kin.idx_i, kin.idx_d
+    for i in range(idx_i.shape[0]):
+        jdtd[idx_i[i]] = 0.0
     for i in range(k):
-        jdtd[kin.idx_d[i]] = -drift[i]
+        jdtd[idx_d[i]] = -drift[i]
     # bias = C v + N + M Jdot theta_dot; rhs = J^T (S tau - bias); M_bar = J^T M J
     bias, rhs, Mb = pl.bias, pl.rhs, pl.M_bar
     for i in range(n):
@@ -318,6 +334,13 @@ def multipliers(pl, tau_a: np.ndarray, lam: np.ndarray) -> None:
             AAT[j, i] = t
     cholesky(AAT)
     cholesky_solve(AAT, lam)
+
+
+@jit
+def stage(pl, tau_a: np.ndarray) -> bool:
+    """:func:`dynamics` for tau_a, then :func:`stage_done`: one RK4 stage's kernel work."""
+    dynamics(pl, tau_a)
+    return stage_done(pl)
 
 
 @jit

@@ -305,7 +305,7 @@ def closure_jacobian(kin) -> None:
             A[i, c] = M[a, 0] * d0 + M[a, 1] * d1 + M[a, 2] * d2 - cross
 
 
-@jit
+@jit(inline=True)
 def factor_dependent(kin) -> int:
     """The LU of A_d (k, k) into ``lu``, ``piv``; nonzero when A_d is exactly singular."""
     A, lu, idx_d = kin.A, kin.lu, kin.idx_d
@@ -333,11 +333,10 @@ def embedding(kin) -> int:
         for j in range(m):
             rhs[i, j] = A[i, idx_i[j]]
     lu_solve_matrix(lu, kin.piv, rhs)
-    J[:, :] = 0.0
     for j in range(m):
-        J[idx_i[j], j] = 1.0
-    for i in range(k):
-        for j in range(m):
+        for i in range(m):
+            J[idx_i[i], j] = 1.0 if i == j else 0.0
+        for i in range(k):
             J[idx_d[i], j] = -rhs[i, j]
     return 0
 
@@ -383,9 +382,11 @@ def time_variation(kin, v: np.ndarray) -> None:
                 s += A_dot[i, c] * J[c, j]
             rhs[i, j] = s
     lu_solve_matrix(kin.lu, kin.piv, rhs)
-    J_dot[:, :] = 0.0
-    for i in range(k):
-        for j in range(m):
+    idx_i = kin.idx_i
+    for j in range(m):
+        for i in range(m):
+            J_dot[idx_i[i], j] = 0.0
+        for i in range(k):
             J_dot[idx_d[i], j] = -rhs[i, j]
 
 

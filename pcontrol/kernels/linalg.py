@@ -43,7 +43,7 @@ JACOBI_MAX = 8
 it Jacobi is faster than a LAPACK call, above it LAPACK's O(n^3) bidiagonalisation wins)."""
 
 
-@jit
+@jit(inline=True)
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     """Factor a square ``a`` (n, n) in place as P A = L U (unit L below, U on and above).
 
@@ -80,7 +80,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     return 0
 
 
-@jit
+@jit(inline=True)
 def lu_solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
     """Solve A x = b in place (b (n,) becomes x) with the factors of :func:`lu_factor`."""
     n = lu.shape[0]
@@ -102,7 +102,7 @@ def lu_solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
         b[i] = s / lu[i, i]
 
 
-@jit
+@jit(inline=True)
 def lu_solve_matrix(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
     """Solve A X = B in place (B (n, p) becomes X) with the factors of :func:`lu_factor`."""
     n, p = b.shape
@@ -130,7 +130,7 @@ def lu_solve_matrix(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
             b[i, j] *= inv
 
 
-@jit
+@jit(inline=True)
 def cholesky(a: np.ndarray) -> bool:
     """Factor a symmetric positive definite ``a`` (n, n) in place: A = L L^T.
 
@@ -156,7 +156,7 @@ def cholesky(a: np.ndarray) -> bool:
     return True
 
 
-@jit
+@jit(inline=True)
 def cholesky_solve(chol: np.ndarray, b: np.ndarray) -> None:
     """Solve A x = b in place (b (n,) becomes x) with L from :func:`cholesky`."""
     n = chol.shape[0]
@@ -255,7 +255,9 @@ def singular_values(a: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
     Hestenes' method: plane rotations of column pairs until every pair is orthogonal to
     rounding (:math:`|a_i^Ta_j| \le \epsilon\|a_i\|\|a_j\|`); the singular values are
     then the column norms, each to high relative accuracy. Two columns need one rotation
-    (the closed form); more, a few sweeps.
+    (the closed form); more, a few sweeps. The squared norms that decide the rotations are
+    updated with each rotation (:math:`\alpha' = \alpha - t\gamma`,
+    :math:`\beta' = \beta + t\gamma`) and recomputed at every sweep.
 
     Args:
         a: The matrix (read only).
@@ -268,18 +270,19 @@ def singular_values(a: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
             work[i, k] = a[k, i]
     tol = EPS * math.sqrt(p)
     for _ in range(60):
+        # the squared column norms, exact at the start of every sweep, then updated
+        for i in range(c):
+            s = 0.0
+            for k in range(p):
+                s += work[i, k] * work[i, k]
+            out[i] = s
         rotated = False
         for i in range(c - 1):
             for j in range(i + 1, c):
-                alpha = 0.0
-                beta = 0.0
                 gamma = 0.0
                 for k in range(p):
-                    x = work[i, k]
-                    y = work[j, k]
-                    alpha += x * x
-                    beta += y * y
-                    gamma += x * y
+                    gamma += work[i, k] * work[j, k]
+                alpha, beta = out[i], out[j]
                 if gamma == 0.0 or abs(gamma) <= tol * math.sqrt(alpha * beta):
                     continue
                 rotated = True
@@ -295,6 +298,8 @@ def singular_values(a: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
                     y = work[j, k]
                     work[i, k] = cs * x - sn * y
                     work[j, k] = sn * x + cs * y
+                out[i] = alpha - t * gamma
+                out[j] = beta + t * gamma
         if not rotated:
             break
     for i in range(c):

@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ..kernels import JIT_ENABLED
+from ..kernels import JIT_ENABLED, compiled
 from ..kernels import dynamics as kd
 from ..kernels.rk4 import constraint_stage, new_integrator, residual_max
 from ..model import PinocchioConstraintSolver, Robot
@@ -120,37 +120,62 @@ class ReducedPlant:
             )
         )
 
+        tau = np.zeros(robot.n_a)
+        self._newton = compiled(kd.newton, self.record, 1.0)
+        self._stage = compiled(kd.stage, self.record, tau)
+        self._dynamics = compiled(kd.dynamics, self.record, tau)
+
     # ------------------------------------------------------------------ stages
-    def _assemble(self) -> None:
-        """Close the loops at the current stage input, then M and C v + N there."""
+    def _assemble(self, dynamics: bool = True) -> None:
+        """Close the loops at the current stage input, then (``dynamics``) M, C v + N."""
         model, data, q, rec = self.model, self.data, self.q, self.record
+        newton, tol = self._newton, self.tolerance
         pin.computeJointJacobians(model, data, q)
-        code = kd.newton(rec, self.tolerance)
+        code = newton(rec, tol)
         fresh = False
         while code == kd.MOVED:
             pin.crba(model, data, q, _WORLD)  # the kinematics (and M) at the new q
             fresh = True
-            code = kd.newton(rec, self.tolerance)
+            code = newton(rec, tol)
         if code == kd.FAILED:
-            limit = 10 * self.tolerance
-            if not self.errors[0] <= limit:
-                # no progress: the reference assembly (step control, line search) from
-                # the best iterate; it raises AssemblyError for an unreachable pose
-                m = self.robot.m
-                result = assemble(
-                    self.robot, self.ys[:m].copy(), q.copy(), tolerance=self.tolerance, data=data
-                )
-                q[:] = result.q
-                limit = max(limit, result.residual)
-                self.fallbacks += 1
-            pin.crba(model, data, q, _WORLD)
+            self._fallback()
             fresh = True
-            code = kd.newton(rec, limit)
-            if code != kd.ACCEPTED:  # pragma: no cover - assemble() accepted it
-                raise RuntimeError("assembly accepted by the reference but not here")
+        if not dynamics:
+            return
         if not fresh:
             pin.crba(model, data, q, _WORLD)
         pin.rnea(model, data, q, self.v, self._zero)
+
+    def _fallback(self) -> None:
+        """Newton did not converge: accept at 10 tol, or the reference iteration."""
+        model, data, q = self.model, self.data, self.q
+        limit = 10 * self.tolerance
+        if not self.errors[0] <= limit:
+            # the reference assembly (step control, line search) from the best iterate;
+            # it raises AssemblyError for an unreachable pose
+            m = self.robot.m
+            result = assemble(
+                self.robot, self.ys[:m].copy(), q.copy(), tolerance=self.tolerance, data=data
+            )
+            q[:] = result.q
+            limit = max(limit, result.residual)
+            self.fallbacks += 1
+        pin.crba(model, data, q, _WORLD)
+        if self._newton(self.record, limit) != kd.ACCEPTED:  # pragma: no cover
+            raise RuntimeError("assembly accepted by the reference but not here")
+
+    def assemble_at(self, theta: np.ndarray) -> np.ndarray:
+        """The configuration (nq,) at independent coordinates theta (m,), by continuation.
+
+        From the last configuration: Newton, the reference iteration when it does not
+        converge.
+
+        Raises:
+            AssemblyError: theta cannot be assembled from there.
+        """
+        kd.set_input(self.record, theta, self._zero[: self.robot.m])
+        self._assemble(dynamics=False)
+        return self.q
 
     def start(self, q0: np.ndarray, theta_dot: np.ndarray) -> None:
         """Start at an assembled configuration q0 (nq,) with independent velocities (m,)."""
@@ -171,7 +196,8 @@ class ReducedPlant:
 
     def multipliers(self, tau_a: np.ndarray) -> np.ndarray:
         """The closure forces lambda (k,) now under tau_a (and theta_ddot, M_bar)."""
-        kd.dynamics(self.record, tau_a)
+        tau_a = np.ascontiguousarray(tau_a, dtype=float)
+        self._dynamics(self.record, tau_a)
         kd.multipliers(self.record, tau_a, self.lam)
         return self.lam.copy()
 
@@ -179,17 +205,40 @@ class ReducedPlant:
         """Integrate ``substeps`` RK4 steps with tau_a held, from the current state.
 
         The first stage is the dynamics last computed (:meth:`multipliers` with the same
-        tau_a); on return the plant is assembled at the new state.
+        tau_a); on return the plant is assembled at the new state. Each further stage:
+        the predicted q, its kinematics, Newton (one step, checked where crba gives the
+        kinematics again), C v + N by rnea (``pin.nonLinearEffects`` leaves other
+        accelerations in the data, measured: not usable for Adot v), then the kernel's
+        dynamics and RK4 bookkeeping.
         """
-        rec = self.record
-        first = True
-        for _ in range(substeps):
-            for _stage in range(4):
-                if not first:
-                    self._assemble()
-                    kd.dynamics(rec, tau_a)
-                first = False
-                kd.stage_done(rec)
+        tau_a = np.ascontiguousarray(tau_a, dtype=float)
+        rec, stage_kernel = self.record, self._stage
+        kd.stage_done(rec)  # the first stage: the dynamics already computed
+        model, data, q, v = self.model, self.data, self.q, self.v
+        newton, tol, moved = self._newton, self.tolerance, kd.MOVED
+        joint_jacobians, crba, rnea, zero = (
+            pin.computeJointJacobians,
+            pin.crba,
+            pin.rnea,
+            self._zero,
+        )
+        for _ in range(4 * substeps - 1):
+            joint_jacobians(model, data, q)
+            code = newton(rec, tol)
+            if code == moved:
+                crba(model, data, q, _WORLD)
+                code = newton(rec, tol)
+                while code == moved:  # rare: a second Newton step
+                    crba(model, data, q, _WORLD)
+                    code = newton(rec, tol)
+                if code != kd.ACCEPTED:
+                    self._fallback()
+            elif code == kd.ACCEPTED:
+                crba(model, data, q, _WORLD)
+            else:
+                self._fallback()
+            rnea(model, data, q, v, zero)  # C v + N, and a - g for Adot v
+            stage_kernel(rec, tau_a)
         self._assemble()
 
     @property

@@ -49,17 +49,24 @@ def check_reference(robot: Robot, trajectory: Trajectory, duration: float, dt: f
     """Raise if the reference leaves the workspace (cannot be assembled) within the run.
 
     The reference is sampled every ``dt`` [s] over [0, duration] and assembled by
-    continuation from the home pose.
+    continuation from the home pose (compiled Newton steps when available, the reference
+    iteration otherwise and whenever Newton does not converge).
 
     Raises:
         InvalidInputError: With ``t`` [s], the first time it cannot be assembled, and
             ``residual``.
     """
+    plant = ReducedPlant(robot, dt) if compiled_plant_supported(robot) else None
+    if plant is not None:
+        plant.start(robot.home, np.zeros(robot.m))
     q = robot.home
     for t in np.arange(0.0, duration + 0.5 * dt, dt):
         position = as_vector(trajectory(float(t)).position, robot.m, "reference position")
         try:
-            q = robot.assemble(position, guess=q).q
+            if plant is None:
+                q = robot.assemble(position, guess=q).q
+            else:
+                plant.assemble_at(position)
         except AssemblyError as exc:
             raise InvalidInputError(
                 f"the reference leaves the workspace at t = {t:.4g} s (theta~_d = "
