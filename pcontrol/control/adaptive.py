@@ -150,6 +150,8 @@ class AdaptiveHybridController(HybridControllerBase):
         else:
             self._gamma_inv = as_spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
         self.adapting = bool(np.any(self._gamma_inv))
+        positive = self._gamma_inv > 0 if self._gamma_inv.ndim == 1 else None
+        self._gamma_active = None if positive is None or positive.all() else positive
         self.Lambda2 = (
             np.zeros((m, k)) if Lambda2 is None else as_matrix(Lambda2, (m, k), "Lambda2")
         )
@@ -239,8 +241,8 @@ class AdaptiveHybridController(HybridControllerBase):
         if self.adapting:
             p_err = output.p_hat - p_true
             if self._gamma_inv.ndim == 1:
-                active = self._gamma_inv > 0
-                if not np.all(active):  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
+                active = self._gamma_active
+                if active is not None:  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
                     parameter = 0.5 * float(
                         p_err[active] @ (p_err[active] / self._gamma_inv[active])
                     )

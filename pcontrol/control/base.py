@@ -41,13 +41,12 @@ from __future__ import annotations
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
 from ..distribution import (
     DistributionProblem,
-    DistributionStatus,
     damped_distribution,
     make_distributor,
 )
@@ -58,6 +57,7 @@ from ..model.parameters import n_parameters, physical_consistency
 from ..trajectory import ReferenceSample, Trajectory
 from ..validation import as_matrix, as_spd, as_vector
 from .force_law import ForceLaw
+from .output import ControlEvaluation, ControlOutput
 
 __all__ = [
     "SINGULARITY_POLICIES",
@@ -100,49 +100,6 @@ def _check_distributor(distributor: Any, options: dict | None) -> Any:
             received=distributor,
         )
     return distributor
-
-
-class ControlOutput(NamedTuple):
-    """What one control step returns: the torques and how they were obtained.
-
-    Attributes:
-        tau_a: Actuator torques (n_a,) [N m or N], within the limits.
-        u: Reduced generalised force asked of the actuators (m,).
-        gamma: Null-space coordinate of tau_a (r,) (internal force).
-        status: Redistribution status (``ok``, ``saturated``, ``infeasible``,
-            ``solver_failed``).
-        motion_residual: max |J_a^T tau_a - u|.
-        reference: The reference sample used.
-        e_m: Position error theta~ - theta~_d (m,).
-        r: Sliding variable (m,) (zero-length for computed torque).
-        e_f: Filtered force error (k,) [N s].
-        p_hat: Parameter estimate used for this step (n_p,).
-        conditioning: cond(A_d), cond(J_a) (None with the ``ignore`` policy).
-    """
-
-    tau_a: np.ndarray
-    u: np.ndarray
-    gamma: np.ndarray
-    status: DistributionStatus
-    motion_residual: float
-    reference: ReferenceSample
-    e_m: np.ndarray
-    r: np.ndarray
-    e_f: np.ndarray
-    p_hat: np.ndarray
-    conditioning: Conditioning
-
-
-class ControlEvaluation(NamedTuple):
-    """A pure evaluation of the control law: output and internal-state derivative.
-
-    Attributes:
-        output: The step's output.
-        x_dot: Time derivative of the internal state (p_hat, e_f).
-    """
-
-    output: ControlOutput
-    x_dot: np.ndarray
 
 
 @dataclass

@@ -51,7 +51,7 @@ from ..model.fused import FusedKinematics
 from ..model.state import reduced_inertia
 from ..trajectory import ReferenceSample, Sinusoid
 from ..validation import as_vector
-from .base import ControlOutput
+from .output import ControlOutput
 
 if TYPE_CHECKING:
     from .base import HybridControllerBase

@@ -24,7 +24,10 @@ symmetric (Christoffel form),
 since :math:`2c(\tfrac{v+w}{2\sqrt2}) - c(\tfrac{v-w}2) = c(v, w)` and the gravity
 terms enter with 2 - 1 = 1. With w = v (computed torque) one call, Y(q, v, a).
 
-Imports: numpy, :mod:`pcontrol.kernels` (linalg, kinematics, distribution).
+The record and its codes are in :mod:`pcontrol.kernels.step`, the force law's parts in
+:mod:`pcontrol.kernels.force`.
+
+Imports: numpy, :mod:`pcontrol.kernels` (linalg, kinematics, distribution, force, step).
 """
 
 from __future__ import annotations
@@ -33,154 +36,69 @@ import math
 
 import numpy as np
 
-from ._jit import jit, structure
+from ._jit import jit
 from .distribution import (
     INFEASIBLE,
     OK,
     SATURATED,
-    check_solution,
-    clip_into,
     exact_bounded,
     minimum_norm,
-    motion_residual,
     optimal_gamma,
     particular,
     qp_arrays,
 )
+from .force import commandable, force_map, force_term
 from .kinematics import closure_kinematics
-from .linalg import EPS, cholesky, cholesky_solve, condition_number, householder_qr
+from .linalg import EPS, condition_number, householder_qr
+from .step import (
+    ADAPTIVE,
+    COMPUTED_TORQUE,
+    EXACT_BOUNDED,
+    LAYOUT,
+    MIN_NORM,
+    NEEDS_PYTHON,
+    NEEDS_QP,
+    NONFINITE,
+    ONE_CALL,
+    OTHER,
+    QP_IN_PLACE,
+    RANK_J_A,
+    SINGULAR_A_D,
+    STEP_FIELDS,
+    Step,
+    accept_qp,
+    clip_box,
+    new_step,
+    write_outputs,
+    write_torques,
+)
 
-__all__ = [
+__all__ = [  # the step's kernels, and (from .step) its record and codes
     "ADAPTIVE",
     "COMPUTED_TORQUE",
     "EXACT_BOUNDED",
     "INFEASIBLE",
+    "LAYOUT",
     "MIN_NORM",
+    "NEEDS_PYTHON",
+    "NEEDS_QP",
+    "NONFINITE",
     "OK",
+    "ONE_CALL",
     "OTHER",
     "QP_IN_PLACE",
+    "RANK_J_A",
     "SATURATED",
+    "SINGULAR_A_D",
     "STEP_FIELDS",
     "Step",
+    "accept_qp",
+    "clip_box",
     "finish",
     "new_step",
     "prepare",
+    "write_torques",
 ]
-
-ADAPTIVE = 0
-COMPUTED_TORQUE = 1
-MIN_NORM = 0
-EXACT_BOUNDED = 1
-QP_IN_PLACE = 2
-OTHER = 3  # a distributor called from Python with a DistributionProblem
-# prepare's flags
-NONFINITE = 1  # + the index of the input: q, v, position, velocity, acceleration, force
-LAYOUT = 8  # an input of the wrong size, or not contiguous
-SINGULAR_A_D = 16
-RANK_J_A = 32
-ONE_CALL = 64  # one regressor call suffices (w = v)
-# finish's results beyond the distribution statuses
-NEEDS_QP = 10
-NEEDS_PYTHON = 11
-
-STEP_FIELDS = (
-    "kin",
-    # the reference when it is a pcontrol.Sinusoid: offset, amplitude, frequency, phase
-    # (m,) each (sinusoid False: the caller passes the sample); its sample (m,) x 3
-    "sinusoid",
-    "sin_offset",
-    "sin_amplitude",
-    "sin_frequency",
-    "sin_phase",
-    "position",
-    "velocity",
-    "acceleration",
-    # the robot and the law (constant)
-    "qidx_i",
-    "idx_a",
-    "law",
-    "gain1",  # adaptive: Lambda1 (m, m); computed torque: K_v
-    "gain2",  # adaptive: K_d (m, m); computed torque: K_p
-    "Lambda2",  # (m, k)
-    "adapting",
-    "gamma_diag",  # (n_p,) Gamma^-1 when diagonal
-    "gamma_full",  # (n_p, n_p) otherwise ((0, 0) when diagonal)
-    "A_f",
-    "K_f",
-    "n_body",  # 10 x bodies: the armature columns follow
-    "period",
-    "lower",
-    "upper",
-    "has_limits",
-    "W",  # (n_a, n_a)
-    "plain",  # W = I and no force term: gamma* = 0
-    "rho",  # force weight
-    "method",  # MIN_NORM, EXACT_BOUNDED, QP_IN_PLACE, OTHER
-    "conditioning",  # compute cond(A_d), cond(J_a)
-    "p_rows",
-    "p_cols",
-    # per step
-    "theta",
-    "theta_dot",
-    "e_m",
-    "e_m_dot",
-    "v_r",
-    "a_r",
-    "r",
-    "w",
-    "acc",
-    "x1",
-    "x2",
-    "a_half",
-    "qdd_ref",
-    "one_call",
-    "e_f_dot",
-    "lam_err",
-    "J_a",
-    "qr_work",
-    "taus",
-    "Q",
-    "R",
-    "N",
-    "sv_a",
-    "svd_work_a",
-    "A_d",
-    "sv_d",
-    "svd_work_d",
-    "cond",  # (2,) cond(A_d), cond(J_a)
-    "AAT",
-    "La",  # (AA^T)^-1 A_a (k, n_a)
-    "D",  # basis of the commandable forces (k, r)
-    "Ah",  # (k,)
-    "Y_bar",
-    "u",
-    "p_dot",
-    "y",
-    "tau_p",
-    "scale",  # (1,)
-    "H",
-    "c",
-    "Hr",
-    "gamma_opt",
-    "work_a",
-    "tau",
-    "gamma",
-    "residual",  # (1,) max |J_a^T tau - u|
-    "P_x",
-    "A_x",
-    "q_qp",
-    "l_qp",
-    "u_qp",
-)
-
-Step = structure("Step", STEP_FIELDS, __name__)
-"""The record of :data:`STEP_FIELDS` (built by :class:`pcontrol.control.fused.FusedStep`)."""
-
-
-@jit
-def new_step(values):
-    """A :class:`Step` record from the tuple of its fields (compiled once, cached)."""
-    return Step(*values)
 
 
 @jit
@@ -195,72 +113,6 @@ def _finite(x: np.ndarray) -> bool:
 def _contiguous(x: np.ndarray, size: int) -> bool:
     """Size ``size`` and unit stride (the compiled code indexes as if contiguous)."""
     return x.shape[0] == size and (size <= 1 or x.strides[0] == 8)
-
-
-@jit
-def _commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> None:
-    """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a)."""
-    La, D, N = st.La, st.D, st.N
-    k = La.shape[0]
-    n_a, r = N.shape
-    e_f_dot, lam_err = st.e_f_dot, st.lam_err
-    for i in range(k):
-        s = 0.0
-        for j in range(k):
-            s += st.A_f[i, j] * e_f[j]
-        e_f_dot[i] = s
-        lam_err[i] = force[i] - lam_d[i]
-    if r == 0:
-        return
-    # D = (A A^T)^-1 A S N_a, orthonormalised (Gram-Schmidt, twice)
-    for j in range(r):
-        for i in range(k):
-            s = 0.0
-            for a in range(n_a):
-                s += La[i, a] * N[a, j]
-            D[i, j] = s
-    for j in range(r):
-        for _ in range(2):
-            for c in range(j):
-                s = 0.0
-                for i in range(k):
-                    s += D[i, c] * D[i, j]
-                for i in range(k):
-                    D[i, j] -= s * D[i, c]
-        s = 0.0
-        for i in range(k):
-            s += D[i, j] * D[i, j]
-        s = 1.0 / math.sqrt(s)
-        for i in range(k):
-            D[i, j] *= s
-    for j in range(r):
-        s = 0.0
-        for i in range(k):
-            s += D[i, j] * lam_err[i]
-        for i in range(k):
-            e_f_dot[i] += s * D[i, j]
-
-
-@jit
-def _force_map(st) -> None:
-    """Cholesky of A A^T (kept in AAT) and La = (A A^T)^-1 A S (k, n_a)."""
-    A, AAT, La, idx_a = st.kin.A, st.AAT, st.La, st.idx_a
-    k, n = A.shape
-    for i in range(k):
-        for j in range(i + 1):
-            s = 0.0
-            for c in range(n):
-                s += A[i, c] * A[j, c]
-            AAT[i, j] = s
-            AAT[j, i] = s
-    cholesky(AAT)
-    col = np.empty(k)
-    for a in range(idx_a.shape[0]):
-        for i in range(k):
-            col[i] = A[i, idx_a[a]]
-        cholesky_solve(AAT, col)
-        for i in range(k):
-            La[i, a] = col[i]
 
 
 @jit
@@ -380,9 +232,9 @@ def prepare(
     e_f = x[n_p:]
     has_force = force.shape[0] == k
     if has_force or st.rho > 0.0:
-        _force_map(st)
+        force_map(st)
     if has_force:
-        _commandable(st, force, lam_d, e_f)
+        commandable(st, force, lam_d, e_f)
     else:
         e_f_dot = st.e_f_dot
         for i in range(k):
@@ -533,7 +385,7 @@ def finish(
         for b in range(n_a):
             H[a, b] = st.W[a, b]
     if st.rho > 0.0:
-        _force_term(st, Y3, x, lam_d)
+        force_term(st, Y3, x, lam_d)
     if r_ and not st.plain:
         optimal_gamma(N, H, c, st.tau_p, st.Hr, st.gamma_opt, st.work_a)
     else:
@@ -553,117 +405,13 @@ def finish(
             H, c, J_a, u, st.lower, st.upper, st.p_rows, st.p_cols,
             st.P_x, st.A_x, st.q_qp, st.l_qp, st.u_qp,
         )  # fmt: skip
-        _write_outputs(st, x, out)
+        write_outputs(st, x, out)
         return NEEDS_QP
     else:
-        _write_outputs(st, x, out)
+        write_outputs(st, x, out)
         return NEEDS_PYTHON
-    _write_outputs(st, x, out)
+    write_outputs(st, x, out)
     if status == INFEASIBLE:
         return INFEASIBLE
     write_torques(st, st.tau, out)
     return status
-
-
-@jit
-def _write_outputs(st, x: np.ndarray, out: np.ndarray) -> None:
-    """u, e_m, r, e_f, p_hat into out (after tau_a and gamma)."""
-    m = st.u.shape[0]
-    n_a, r = st.N.shape
-    k = st.e_f_dot.shape[0]
-    n_p = x.shape[0] - k
-    at = n_a
-    for j in range(m):
-        out[at + j] = st.u[j]
-    at += m + r
-    for j in range(m):
-        out[at + j] = st.e_m[j]
-    at += m
-    if st.law == ADAPTIVE:
-        for j in range(m):
-            out[at + j] = st.r[j]
-        at += m
-    for i in range(k):
-        out[at + i] = x[n_p + i]
-    at += k
-    for c in range(n_p):
-        out[at + c] = x[c]
-    if st.sinusoid:
-        at += n_p
-        for j in range(m):
-            out[at + j] = st.position[j]
-            out[at + m + j] = st.velocity[j]
-            out[at + 2 * m + j] = st.acceleration[j]
-
-
-@jit
-def write_torques(st, tau: np.ndarray, out: np.ndarray) -> None:
-    """tau_a (n_a,) and gamma = N_a^T tau_a into out; max |J_a^T tau_a - u| into residual."""
-    n_a, r = st.N.shape
-    m = st.u.shape[0]
-    st.residual[0] = motion_residual(st.J_a, st.u, st.N, tau, st.gamma)
-    for a in range(n_a):
-        out[a] = tau[a]
-    for i in range(r):
-        out[n_a + m + i] = st.gamma[i]
-
-
-@jit
-def _force_term(st, Y3: np.ndarray, x: np.ndarray, lam_d: np.ndarray) -> None:
-    """H += G^T G and c = -G^T g of the force law.
-
-    G = sqrt(rho) L S, g = sqrt(rho) (L h_hat - lam_c), lam_c = lam_d - K_f e_f.
-    """
-    kin = st.kin
-    A = kin.A
-    k, n = A.shape
-    n_body = st.n_body
-    La, H, c, Ah = st.La, st.H, st.c, st.Ah
-    n_a = La.shape[1]
-    # h_hat = Y(q, v, qdd_ref) p_body + qdd_ref * armature; A h_hat; L h_hat by Cholesky
-    for i in range(k):
-        Ah[i] = 0.0
-    for row in range(n):
-        s = st.qdd_ref[row] * x[n_body + row]
-        for col in range(n_body):
-            s += Y3[row, col] * x[col]
-        for i in range(k):
-            Ah[i] += A[i, row] * s
-    cholesky_solve(st.AAT, Ah)
-    rho = st.rho
-    n_p = x.shape[0] - k
-    for i in range(k):
-        lam_c = lam_d[i]
-        for j in range(k):
-            lam_c -= st.K_f[i, j] * x[n_p + j]
-        Ah[i] = Ah[i] - lam_c  # g / sqrt(rho)
-    for a in range(n_a):
-        s = 0.0
-        for i in range(k):
-            s += La[i, a] * Ah[i]
-        c[a] = -rho * s
-        for b in range(n_a):
-            t = 0.0
-            for i in range(k):
-                t += La[i, a] * La[i, b]
-            H[a, b] += rho * t
-    for a in range(n_a):  # symmetrise as the reference does
-        for b in range(a):
-            H[a, b] = H[b, a] = 0.5 * (H[a, b] + H[b, a])
-
-
-@jit
-def accept_qp(st, x: np.ndarray, tolerance: float, out: np.ndarray) -> bool:
-    """A QP solution x checked (as ``QuadraticProgram._checked``) and written into out."""
-    if x.shape[0] != st.tau.shape[0]:
-        return False
-    if not check_solution(x, st.J_a, st.u, st.lower, st.upper, tolerance * st.scale[0], st.tau):
-        return False
-    write_torques(st, st.tau, out)
-    return True
-
-
-@jit
-def clip_box(x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
-    """Clip x into [lower, upper] in place (the parameter bounds' projection)."""
-    clip_into(x, lower, upper)

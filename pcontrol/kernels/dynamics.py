@@ -5,7 +5,8 @@ The compiled twin of ``Robot.reduced_state`` (assembly) and :func:`pcontrol.forw
 buffers of a :class:`Plant` record, around three Pinocchio calls on one data (run by
 :class:`pcontrol.simulation.plants.ReducedPlant`):
 
-1. ``pin.computeJointJacobians`` at the predicted configuration, :func:`newton`: the
+1. ``pin.forwardKinematics`` (the joint Jacobians then computed here from the
+   placements) or ``pin.computeJointJacobians`` at the predicted configuration, :func:`newton`: the
    residual, A, and one Newton step on the dependent coordinates, :math:`A_d\delta q_d =
    -H`; the prediction is second order from the start of the RK4 step (q_b, J_b,
    :math:`(\dot J\dot{\tilde\theta})_b`), :math:`q = q_b + J_b\Delta\theta +
@@ -30,7 +31,13 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, structure
-from .kinematics import closure_jacobian, embedding, factor_dependent, frame_jacobians
+from .kinematics import (
+    closure_jacobian,
+    embedding,
+    factor_dependent,
+    frame_jacobians,
+    world_jacobians,
+)
 from .linalg import cholesky, cholesky_solve, lu_solve
 
 __all__ = [
@@ -67,6 +74,11 @@ PLANT_FIELDS = (
     "idx_a",
     "tol",
     "h",
+    # one-DoF joints: each velocity's kind (0 revolute, 1 prismatic), local axis (n, 3)
+    # and joint (n,), to compute data.J from data.oMi (see world_jacobians)
+    "joint_kind",
+    "joint_axis",
+    "joint_of",
     # the integration: y = [theta, theta_dot] (2m,), the stage derivatives (4, 2m), the
     # stage (0..3) and its input (2m,), its time offset in the step [s]
     "y",
@@ -147,12 +159,14 @@ def set_input(pl, theta: np.ndarray, theta_dot: np.ndarray) -> None:
 
 
 @jit
-def newton(pl, limit: float) -> int:
+def newton(pl, limit: float, placements_only: bool) -> int:
     """Check the closure at ``q`` (Pinocchio's kinematics there) and step if needed.
 
     Args:
         pl: The record.
         limit: Accept when max |H| <= limit [m or rad].
+        placements_only: Pinocchio's data has the placements at q, not the joint
+            Jacobians (``pin.forwardKinematics``): compute them here.
 
     Returns:
         ACCEPTED (J and v are set), MOVED (one Newton step taken: recompute the
@@ -160,6 +174,8 @@ def newton(pl, limit: float) -> int:
         step that did not reduce max |H|: q is put back to the best iterate).
     """
     kin = pl.kin
+    if placements_only:
+        world_jacobians(kin, pl.joint_kind, pl.joint_axis, pl.joint_of)
     frame_jacobians(kin)
     closure_jacobian(kin)
     residual = kin.residual

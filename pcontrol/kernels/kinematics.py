@@ -52,6 +52,7 @@ __all__ = [
     "log3",
     "new_kinematics",
     "time_variation",
+    "world_jacobians",
 ]
 
 KINEMATICS_FIELDS = (
@@ -196,6 +197,45 @@ def frame_placements(kin) -> None:
                     + g[a + 3] * frame_R[f, 1, b]
                     + g[a + 6] * frame_R[f, 2, b]
                 )
+
+
+@jit
+def world_jacobians(kin, kind: np.ndarray, axis: np.ndarray, joint: np.ndarray) -> None:
+    """``data.J`` from the placements ``data.oMi`` alone (one-DoF joints).
+
+    The joint Jacobians in world axes at the world origin, for revolute (kind 0) and
+    prismatic (kind 1) joints: column c of joint j with local axis a is [p_j x w; w],
+    w = R_j a, or [R_j a; 0] (what ``pin.computeJointJacobians`` gives, after
+    ``pin.forwardKinematics``).
+
+    Args:
+        kin: The record (``J0``, Pinocchio's data.J, is written).
+        kind: (n,) 0 revolute, 1 prismatic.
+        axis: (n, 3) each column's joint axis, local.
+        joint: (n,) each column's joint.
+    """
+    J0, oMi = kin.J0, kin.oMi
+    for c in range(kind.shape[0]):
+        g = oMi[joint[c]]
+        ax, ay, az = axis[c, 0], axis[c, 1], axis[c, 2]
+        wx = g[0] * ax + g[3] * ay + g[6] * az
+        wy = g[1] * ax + g[4] * ay + g[7] * az
+        wz = g[2] * ax + g[5] * ay + g[8] * az
+        if kind[c] == 0:
+            px, py, pz = g[9], g[10], g[11]
+            J0[0, c] = py * wz - pz * wy
+            J0[1, c] = pz * wx - px * wz
+            J0[2, c] = px * wy - py * wx
+            J0[3, c] = wx
+            J0[4, c] = wy
+            J0[5, c] = wz
+        else:
+            J0[0, c] = wx
+            J0[1, c] = wy
+            J0[2, c] = wz
+            J0[3, c] = 0.0
+            J0[4, c] = 0.0
+            J0[5, c] = 0.0
 
 
 @jit

@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 __all__ = [
     "FusedKinematics",
     "fused_supported",
+    "joint_axes",
     "kinematics_record",
     "motions_view",
     "placements_view",
@@ -151,6 +152,37 @@ class FusedKinematics:
                 np.zeros((k, m)),
             )
         )
+
+
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+
+def joint_axes(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Each velocity's joint kind, axis and index, for the compiled joint Jacobians.
+
+    Returns:
+        (kind (n,): 0 revolute / 1 prismatic, axis (n, 3) local, joint (n,)) for
+        :func:`pcontrol.kernels.kinematics.world_jacobians`; None when a joint is not a
+        one-DoF revolute or prismatic joint.
+    """
+    kind, axis, joint = [], [], []
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        name = jm.shortname().removeprefix("JointModel")
+        if name[:1] in "RP" and name[1:] in _AXES:
+            kind.append(0 if name[0] == "R" else 1)
+            axis.append(_AXES[name[1:]])
+        elif name in ("RevoluteUnaligned", "PrismaticUnaligned"):
+            kind.append(0 if name.startswith("R") else 1)
+            axis.append(tuple(np.asarray(jm.extract().axis, dtype=float)))
+        else:
+            return None
+        joint.append(j)
+    return (
+        np.array(kind, dtype=np.int64),
+        np.array(axis, dtype=float).reshape(-1, 3),
+        np.array(joint, dtype=np.int64),
+    )
 
 
 def kinematics_record(robot: Robot, data: pin.Data | None = None) -> FusedKinematics:

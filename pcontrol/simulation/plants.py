@@ -26,7 +26,7 @@ from ..kernels import dynamics as kd
 from ..kernels.rk4 import constraint_stage, new_integrator, residual_max
 from ..model import PinocchioConstraintSolver, Robot
 from ..model.assembly import assemble
-from ..model.fused import FusedKinematics, motions_view
+from ..model.fused import FusedKinematics, joint_axes, motions_view
 
 __all__ = ["ConstraintPlant", "PlantSample", "ReducedPlant", "compiled_plant_supported"]
 
@@ -78,6 +78,10 @@ class ReducedPlant:
         self.theta_ddot, self.M_bar, self.errors = f(m), f((m, m)), f(3)
         self.lam = f(k)
         self._zero = f(n)
+        axes = joint_axes(robot.model)
+        self._placements_only = axes is not None  # forwardKinematics, J in the kernel
+        if axes is None:
+            axes = (np.zeros(n, dtype=np.int64), f((n, 3)), np.zeros(n, dtype=np.int64))
         self.fallbacks = 0  # stages assembled by the reference code
         self.record = kd.new_plant(
             (
@@ -90,6 +94,7 @@ class ReducedPlant:
                 np.asarray(robot.idx_a, dtype=np.int64),
                 self.tolerance,
                 float(h),
+                *axes,
                 f(2 * m),  # y
                 f((4, 2 * m)),  # k
                 0,  # stage
@@ -121,22 +126,31 @@ class ReducedPlant:
         )
 
         tau = np.zeros(robot.n_a)
-        self._newton = compiled(kd.newton, self.record, 1.0)
+        self._newton = compiled(kd.newton, self.record, 1.0, True)
         self._stage = compiled(kd.stage, self.record, tau)
         self._dynamics = compiled(kd.dynamics, self.record, tau)
+        self._multipliers = compiled(kd.multipliers, self.record, tau, self.lam)
+        self._first_stage = compiled(kd.stage_done, self.record)
 
     # ------------------------------------------------------------------ stages
+    def _kinematics(self) -> None:
+        """Pinocchio's kinematics at q for the first Newton check (see ``placements``)."""
+        if self._placements_only:
+            pin.forwardKinematics(self.model, self.data, self.q)
+        else:
+            pin.computeJointJacobians(self.model, self.data, self.q)
+
     def _assemble(self, dynamics: bool = True) -> None:
         """Close the loops at the current stage input, then (``dynamics``) M, C v + N."""
         model, data, q, rec = self.model, self.data, self.q, self.record
         newton, tol = self._newton, self.tolerance
-        pin.computeJointJacobians(model, data, q)
-        code = newton(rec, tol)
+        self._kinematics()
+        code = newton(rec, tol, self._placements_only)
         fresh = False
         while code == kd.MOVED:
             pin.crba(model, data, q, _WORLD)  # the kinematics (and M) at the new q
             fresh = True
-            code = newton(rec, tol)
+            code = newton(rec, tol, False)
         if code == kd.FAILED:
             self._fallback()
             fresh = True
@@ -161,7 +175,7 @@ class ReducedPlant:
             limit = max(limit, result.residual)
             self.fallbacks += 1
         pin.crba(model, data, q, _WORLD)
-        if self._newton(self.record, limit) != kd.ACCEPTED:  # pragma: no cover
+        if self._newton(self.record, limit, False) != kd.ACCEPTED:  # pragma: no cover
             raise RuntimeError("assembly accepted by the reference but not here")
 
     def assemble_at(self, theta: np.ndarray) -> np.ndarray:
@@ -198,7 +212,7 @@ class ReducedPlant:
         """The closure forces lambda (k,) now under tau_a (and theta_ddot, M_bar)."""
         tau_a = np.ascontiguousarray(tau_a, dtype=float)
         self._dynamics(self.record, tau_a)
-        kd.multipliers(self.record, tau_a, self.lam)
+        self._multipliers(self.record, tau_a, self.lam)
         return self.lam.copy()
 
     def advance(self, tau_a: np.ndarray, substeps: int) -> None:
@@ -213,24 +227,21 @@ class ReducedPlant:
         """
         tau_a = np.ascontiguousarray(tau_a, dtype=float)
         rec, stage_kernel = self.record, self._stage
-        kd.stage_done(rec)  # the first stage: the dynamics already computed
+        self._first_stage(rec)  # the first stage: the dynamics already computed
         model, data, q, v = self.model, self.data, self.q, self.v
         newton, tol, moved = self._newton, self.tolerance, kd.MOVED
-        joint_jacobians, crba, rnea, zero = (
-            pin.computeJointJacobians,
-            pin.crba,
-            pin.rnea,
-            self._zero,
-        )
+        crba, rnea, zero = pin.crba, pin.rnea, self._zero
+        placements = self._placements_only
+        kinematics = pin.forwardKinematics if placements else pin.computeJointJacobians
         for _ in range(4 * substeps - 1):
-            joint_jacobians(model, data, q)
-            code = newton(rec, tol)
+            kinematics(model, data, q)
+            code = newton(rec, tol, placements)
             if code == moved:
                 crba(model, data, q, _WORLD)
-                code = newton(rec, tol)
+                code = newton(rec, tol, False)
                 while code == moved:  # rare: a second Newton step
                     crba(model, data, q, _WORLD)
-                    code = newton(rec, tol)
+                    code = newton(rec, tol, False)
                 if code != kd.ACCEPTED:
                     self._fallback()
             elif code == kd.ACCEPTED:
@@ -265,6 +276,8 @@ class ConstraintPlant:
         self.q, self.v = np.zeros(nq), np.zeros(n)
         self.tau = np.zeros(n)
         self.integrator = new_integrator((np.zeros((4, 2 * n)), np.zeros(2 * n), float(h), 0))
+        self._stage = compiled(constraint_stage, self.integrator, self.q, self.v, self.v)
+        self._residual = compiled(residual_max, self.kin.record)
 
     def start(self, q0: np.ndarray, v0: np.ndarray) -> None:
         """Start at (q0, v0)."""
@@ -279,7 +292,7 @@ class ConstraintPlant:
     def residual(self) -> float:
         """max |H(q)| at the current q."""
         pin.forwardKinematics(self.model, self.kin.data, self.q)
-        return float(residual_max(self.kin.record))
+        return float(self._residual(self.kin.record))
 
     def reduced_inertia(self, q: np.ndarray) -> np.ndarray:
         """The plant's M_bar = J^T M J (m, m) at an assembled q (nq,)."""
@@ -301,11 +314,15 @@ class ConstraintPlant:
         )
         q, v, tau, rec = self.q, self.v, self.tau, self.integrator
         tau[:] = self.robot.S @ tau_a
-        a = a0
-        for _ in range(substeps):
-            for stage in range(4):
-                if stage or a is None:
-                    a = pin.constraintDynamics(model, data, q, v, tau, models, datas, settings)
-                constraint_stage(rec, q, v, a)
-                a = None
-            self.closure_max = max(self.closure_max, self.residual())
+        stage_kernel, residual = self._stage, self._residual
+        kin, kin_data = self.kin.record, self.kin.data
+        dynamics, kinematics = pin.constraintDynamics, pin.forwardKinematics
+        a = np.ascontiguousarray(a0, dtype=float)
+        for sub in range(substeps):
+            if sub:
+                a = dynamics(model, data, q, v, tau, models, datas, settings)
+            stage_kernel(rec, q, v, a)  # the first stage, then the three others
+            for _stage in range(3):
+                stage_kernel(rec, q, v, dynamics(model, data, q, v, tau, models, datas, settings))
+            kinematics(model, kin_data, q)
+            self.closure_max = max(self.closure_max, residual(kin))

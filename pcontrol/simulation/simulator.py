@@ -319,12 +319,16 @@ class Simulator:
         plant = ReducedPlant(self.plant, self.plant_step)
         plant.start(self._guess, theta_dot)
         tau_prev = np.zeros(self.plant.n_a)
+        sensor = self._sensor if self.faults is not None else None  # None: exact
         with self._progress(n_steps, progress) as bar:
             for k in range(n_steps + 1):
                 t = k * period
                 now = plant.sample()
                 force = plant.multipliers(tau_prev) if self.measure_force else None
-                out = ctrl.step(t, *self._sensor(now.q, now.v, force))
+                if sensor is None:
+                    out = ctrl.step(t, now.q, now.v, force)
+                else:
+                    out = ctrl.step(t, *sensor(now.q, now.v, force))
                 tau = out.tau_a
                 lam = plant.multipliers(tau)
                 M_bar = plant.M_bar.copy()
@@ -352,7 +356,10 @@ class Simulator:
                 t = k * period
                 q, v = plant.q.copy(), plant.v.copy()
                 force = plant.dynamics(tau_prev)[1] if self.measure_force else None
-                out = ctrl.step(t, *self._sensor(q, v, force))
+                if self.faults is None:
+                    out = ctrl.step(t, q, v, force)
+                else:
+                    out = ctrl.step(t, *self._sensor(q, v, force))
                 tau = out.tau_a
                 residual = plant.residual()
                 self._closure_max = max(self._closure_max, residual)
