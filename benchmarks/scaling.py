@@ -1,11 +1,13 @@
-"""State update and controller step cost against robot size; fitted exponent.
+"""Controller step cost against robot size, fused and numpy paths; fitted exponents.
 
-Generated planar mechanisms with 3 to 8 two-link legs meeting at an end effector
-(``pcontrol.robots.planar_legs``: n = 2 x legs joints, r = legs - 2) and the bundled
-spatial robots (Stewart platforms, the dual arm) when they exist. For each robot: the
-State construction (kinematics, A, J, Jdot) and one full adaptive hybrid controller step
-with the closed-form redistribution, medians of repeated calls at the home pose. The cost
-is fitted as c n^p by least squares on log-log (n = joints); the target is p <= 1.3.
+Generated planar mechanisms with 3 to 8 and 16 two-link legs meeting at an end effector
+(``pcontrol.robots.planar_legs``: n = 2 x legs joints, k = n - 2, r = legs - 2) and the
+bundled spatial robots (Stewart platforms with 21 and 27 joints, the dual arm). For each
+robot: one adaptive hybrid controller step with the closed-form redistribution, on the
+fused path and on the numpy path, and the State construction (the numpy path's
+kinematics), medians of repeated calls at the home pose. The costs are fitted as c n^p by
+least squares on log-log (n = joints) over the planar family; the target for the fused
+step is p <= 1.1.
 
     python benchmarks/scaling.py [--quick] [--json PATH] [--plot PATH]
 """
@@ -21,7 +23,7 @@ import pcontrol
 def robots(quick: bool) -> list[tuple[str, pcontrol.Robot]]:
     from pcontrol.robots import planar_legs
 
-    legs = (3, 5, 8) if quick else (3, 4, 5, 6, 7, 8)
+    legs = (3, 5, 8) if quick else (3, 4, 5, 6, 7, 8, 16)
     out = [(f"planar {k} legs", planar_legs(k)) for k in legs]
     for name in ("stewart", "stewart_redundant", "dual_arm"):
         if name in pcontrol.bundled_robots():
@@ -32,20 +34,25 @@ def robots(quick: bool) -> list[tuple[str, pcontrol.Robot]]:
 def measure(robot: pcontrol.Robot, repeat: int, number: int) -> dict:
     traj = robot.reference_trajectory()
     wrong = pcontrol.perturb_parameters(robot.model, relative_error=0.1)
-    ctrl = pcontrol.AdaptiveHybridController(robot, traj, wrong)
     ref = traj(0.0)
     state = robot.reduced_state(ref.position, ref.velocity)
     force = pcontrol.forward_dynamics(state, np.zeros(robot.n_a)).multipliers
     q, v = state.q, state.v
-    x0 = ctrl.internal_state
 
-    def one_step():
-        ctrl._x = x0  # the same step every time (see controller_step.py)
-        ctrl.step(0.0, q, v, force)
+    def stepper(jit):
+        ctrl = pcontrol.AdaptiveHybridController(robot, traj, wrong, jit=jit)
+        x0 = ctrl.internal_state
+
+        def one_step():
+            ctrl._x = x0  # the same step every time (see controller_step.py)
+            ctrl.step(0.0, q, v, force)
+
+        return one_step
 
     state_samples = samples(lambda: robot.state(q, v), repeat=repeat, number=number)
-    step_samples = samples(one_step, repeat=repeat, number=number)
-    st, step = stats(state_samples), stats(step_samples)
+    step_samples = samples(stepper(True), repeat=repeat, number=number)
+    numpy_samples = samples(stepper(False), repeat=max(3, repeat // 4), number=max(1, number // 4))
+    st, step, numpy = stats(state_samples), stats(step_samples), stats(numpy_samples)
     return {
         "n": robot.n,
         "k": robot.k,
@@ -55,8 +62,10 @@ def measure(robot: pcontrol.Robot, repeat: int, number: int) -> dict:
         "state_us": st["median_us"],
         "step_us": step["median_us"],
         "step_p90_us": step["p90_us"],
+        "numpy_step_us": numpy["median_us"],
         "raw_state_s": state_samples.tolist(),
         "raw_step_s": step_samples.tolist(),
+        "raw_numpy_step_s": numpy_samples.tolist(),
     }
 
 
@@ -80,6 +89,7 @@ def main() -> None:
     fits = {
         "planar_state": fit([r["n"] for r in planar], [r["state_us"] for r in planar]),
         "planar_step": fit([r["n"] for r in planar], [r["step_us"] for r in planar]),
+        "planar_numpy_step": fit([r["n"] for r in planar], [r["numpy_step_us"] for r in planar]),
         "all_step": fit([r["n"] for r in rows], [r["step_us"] for r in rows]),
     }
     print(
@@ -92,9 +102,10 @@ def main() -> None:
                 ("m", "m", "d"),
                 ("n_a", "n_a", "d"),
                 ("r", "r", "d"),
-                ("state_us", "state us", ".1f"),
-                ("step_us", "step us", ".1f"),
-                ("step_p90_us", "step p90 us", ".1f"),
+                ("state_us", "State us", ".1f"),
+                ("step_us", "fused step us", ".1f"),
+                ("step_p90_us", "p90 us", ".1f"),
+                ("numpy_step_us", "numpy step us", ".1f"),
             ],
         )
     )
@@ -124,18 +135,18 @@ def plot(rows, fits, path) -> None:
     fig, ax = plt.subplots(figsize=(6, 4.2))
     n = np.array([r["n"] for r in rows], float)
     for key, label, marker in (
-        ("state_us", "State (kinematics)", "o"),
-        ("step_us", "controller step", "s"),
+        ("numpy_step_us", "controller step, numpy path", "o"),
+        ("step_us", "controller step, fused", "s"),
     ):
         ax.loglog(n, [r[key] for r in rows], marker, label=label)
     grid = np.linspace(n.min(), n.max(), 50)
-    f = fits["all_step"]
+    f = fits["planar_step"]
     ax.loglog(
         grid,
         f["coefficient_us"] * grid ** f["exponent"],
         "k--",
         lw=1,
-        label=f"fit n^{f['exponent']:.2f}",
+        label=f"fused, planar fit n^{f['exponent']:.2f}",
     )
     for r in rows:
         ax.annotate(

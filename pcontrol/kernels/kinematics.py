@@ -345,7 +345,7 @@ def closure_jacobian(kin) -> None:
             A[i, c] = M[a, 0] * d0 + M[a, 1] * d1 + M[a, 2] * d2 - cross
 
 
-@jit(inline=True)
+@jit
 def factor_dependent(kin) -> int:
     """The LU of A_d (k, k) into ``lu``, ``piv``; nonzero when A_d is exactly singular."""
     A, lu, idx_d = kin.A, kin.lu, kin.idx_d

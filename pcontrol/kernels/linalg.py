@@ -43,7 +43,7 @@ JACOBI_MAX = 8
 it Jacobi is faster than a LAPACK call, above it LAPACK's O(n^3) bidiagonalisation wins)."""
 
 
-@jit(inline=True)
+@jit
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     """Factor a square ``a`` (n, n) in place as P A = L U (unit L below, U on and above).
 
@@ -80,7 +80,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     return 0
 
 
-@jit(inline=True)
+@jit
 def lu_solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
     """Solve A x = b in place (b (n,) becomes x) with the factors of :func:`lu_factor`."""
     n = lu.shape[0]
@@ -102,7 +102,7 @@ def lu_solve(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
         b[i] = s / lu[i, i]
 
 
-@jit(inline=True)
+@jit
 def lu_solve_matrix(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
     """Solve A X = B in place (B (n, p) becomes X) with the factors of :func:`lu_factor`."""
     n, p = b.shape
@@ -130,7 +130,7 @@ def lu_solve_matrix(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
             b[i, j] *= inv
 
 
-@jit(inline=True)
+@jit
 def cholesky(a: np.ndarray) -> bool:
     """Factor a symmetric positive definite ``a`` (n, n) in place: A = L L^T.
 
@@ -156,7 +156,7 @@ def cholesky(a: np.ndarray) -> bool:
     return True
 
 
-@jit(inline=True)
+@jit
 def cholesky_solve(chol: np.ndarray, b: np.ndarray) -> None:
     """Solve A x = b in place (b (n,) becomes x) with L from :func:`cholesky`."""
     n = chol.shape[0]

@@ -1,0 +1,121 @@
+"""The switch to the numpy path, numba's cache folder, and no recompilation between runs."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pcontrol
+from pcontrol.kernels import cache_directory
+
+PACKAGE = Path(pcontrol.__file__).resolve().parent
+
+
+def test_cache_folder_choice(tmp_path):
+    """In tree when writable; else the user cache, then the temporary folder; never over
+    a NUMBA_CACHE_DIR the user set."""
+    package = tmp_path / "site" / "kernels"
+    cache = tmp_path / "xdg"
+    env = {"HOME": str(tmp_path / "home"), "XDG_CACHE_HOME": str(cache)}
+    assert cache_directory(package, env) == ("in_tree", None)
+    assert cache_directory(package, {**env, "NUMBA_CACHE_DIR": "/x"}) == ("user", None)
+
+    def not_in(*blocked):
+        return lambda folder: not any(folder.is_relative_to(b) for b in blocked)
+
+    how, folder = cache_directory(package, env, not_in(package))
+    assert (how, folder) == ("fallback", cache / "pcontrol" / "numba")
+    how, folder = cache_directory(package, env, not_in(package, cache))
+    assert folder == tmp_path / "home" / ".cache" / "pcontrol" / "numba"
+    how, folder = cache_directory(package, env, not_in(package, cache, tmp_path / "home"))
+    assert how == "fallback"
+    assert folder.name.startswith("pcontrol-numba-")
+    assert cache_directory(package, env, lambda folder: False) == ("none", None)
+
+
+def test_a_folder_under_a_file_is_not_writable(tmp_path):
+    """The real probe: a file where the package's __pycache__ should be (as on a
+    read-only install, which root would not see through chmod) sends numba elsewhere."""
+    package = tmp_path / "kernels"
+    package.mkdir()
+    (package / "__pycache__").write_text("not a folder")
+    env = {"XDG_CACHE_HOME": str(tmp_path / "cache")}
+    assert cache_directory(package, env) == ("fallback", tmp_path / "cache" / "pcontrol" / "numba")
+
+
+def run(code: str, env: dict | None = None, cwd: Path | None = None) -> dict:
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, **(env or {})},
+        cwd=cwd,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+STEP = """
+import json, numpy as np, pcontrol
+from pcontrol.kernels import JIT_ENABLED, CACHE_DIR
+from pcontrol.kernels import control, dynamics, kinematics, linalg
+robot = pcontrol.load_robot("redundant_2dof")
+ctrl = pcontrol.AdaptiveHybridController(robot, pcontrol.paper_trajectory(), robot.parameters)
+res = pcontrol.Simulator(robot, ctrl).run(0.05, check=False)
+misses = 0
+if JIT_ENABLED:
+    for module in (control, dynamics, kinematics, linalg):
+        for name in dir(module):
+            stats = getattr(getattr(module, name), "stats", None)
+            if stats is not None:
+                misses += sum(stats.cache_misses.values())
+print(json.dumps({"jit": JIT_ENABLED, "ctrl": ctrl.jit, "cache": CACHE_DIR,
+                  "misses": misses, "tau": res.tau_a[-1].tolist()}))
+"""
+
+
+def test_no_recompilation_and_the_numpy_switch():
+    """A second process loads every kernel from the cache (no compilation); with
+    PCONTROL_NO_JIT=1 the numpy path runs and gives the same torques."""
+    run(STEP)  # fills the cache if this environment had not compiled yet
+    fused = run(STEP)
+    assert fused["jit"]
+    assert fused["ctrl"]
+    assert fused["misses"] == 0
+    numpy = run(STEP, {"PCONTROL_NO_JIT": "1"})
+    assert not numpy["jit"]
+    assert not numpy["ctrl"]
+    assert max(abs(a - b) for a, b in zip(fused["tau"], numpy["tau"], strict=True)) < 1e-12
+
+
+def test_a_read_only_install_caches_in_the_user_folder(tmp_path):
+    """The package copied where its kernels' __pycache__ cannot be created: the kernels
+    compile into $XDG_CACHE_HOME/pcontrol/numba, and load from there the next time."""
+    site = tmp_path / "site"
+    shutil.copytree(PACKAGE, site / "pcontrol", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(PACKAGE.parent / "urdf", site / "pcontrol" / "urdf")
+    (site / "pcontrol" / "kernels" / "__pycache__").write_text("read-only install")
+    env = {
+        "PYTHONPATH": str(site),
+        "XDG_CACHE_HOME": str(tmp_path / "cache"),
+        "NUMBA_CACHE_DIR": "",
+    }
+    code = """
+import json, numpy as np
+from pcontrol.kernels import CACHE_DIR, linalg
+sv = np.empty(2)
+linalg.condition_number(np.eye(3)[:, :2], np.empty((2, 3)), sv)
+stats = linalg.condition_number.stats
+print(json.dumps({"cache": CACHE_DIR, "file": linalg.__file__,
+                  "hits": sum(stats.cache_hits.values())}))
+"""
+    first = run(code, env, cwd=tmp_path)
+    assert first["file"].startswith(str(site))
+    assert Path(first["cache"]) == tmp_path / "cache" / "pcontrol" / "numba"
+    assert any(Path(first["cache"]).rglob("*.nbi"))
+    assert run(code, env, cwd=tmp_path)["hits"] == 1
