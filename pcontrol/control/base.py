@@ -306,6 +306,23 @@ class HybridControllerBase:
         self._x = self.project(self._x + self.cfg.period * evaluation.x_dot)
         return evaluation.output
 
+    def evaluate_compiled(
+        self, t: float, q: np.ndarray, v: np.ndarray, force: np.ndarray | None, x: np.ndarray
+    ) -> tuple[ControlOutput, np.ndarray] | None:
+        """:meth:`evaluate` at (q, v) on the fused path: ``(output, x_dot)``.
+
+        None when only the reference path can evaluate (the numpy path, a law of its own,
+        a damped step). ``x``: the internal state, a float64 array (n_p + k,).
+        """
+        if not self.jit:
+            return None
+        fused = self._fused
+        if fused is None:
+            fused = self._fused = self._make_fused()
+        if fused is False:
+            return None
+        return fused.step(t, q, v, force, np.ascontiguousarray(x, dtype=float))
+
     def _fused_law(self) -> int | None:
         """The compiled law of this controller (None: only the reference path)."""
         return None

@@ -122,6 +122,7 @@ class FusedStep:
         self.P_x, self.A_x = f(n_a * (n_a + 1) // 2), f(n_a * (m + 1))
         self.q_qp, self.l_qp, self.u_qp = f(n_a), f(m + n_a), f(m + n_a)
         self.residual = f(1)
+        self.p_dot, self.e_f_dot = f(n_p), f(k)
         traj = cfg.trajectory
         sinusoid = type(traj) is Sinusoid
         self.sinusoid = sinusoid
@@ -173,7 +174,7 @@ class FusedStep:
                 self.a_half,
                 self.qdd_ref,
                 False,  # one_call
-                f(k),  # e_f_dot
+                self.e_f_dot,
                 f(k),  # lam_err
                 self.J_a,
                 f((n_a, m)),  # qr_work
@@ -193,7 +194,7 @@ class FusedStep:
                 self.Ah,
                 f((m, n_p)),  # Y_bar
                 self.u,
-                f(n_p),  # p_dot
+                self.p_dot,
                 f(m),  # y
                 self.tau_p,
                 f(1),  # scale
@@ -252,8 +253,12 @@ class FusedStep:
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
 
     # ------------------------------------------------------------------ the step
-    def step(self, t: float, q: Any, v: Any, force: Any) -> ControlOutput | None:
-        """One step (``controller.step``); None when the reference path must take it."""
+    def step(self, t: float, q: Any, v: Any, force: Any, x: np.ndarray | None = None) -> Any:
+        """One step (``controller.step``); None when the reference path must take it.
+
+        With ``x`` (the internal state, float64 (n_p + k,)): the law evaluated there
+        without side effect, ``(ControlOutput, x_dot)`` (``controller.evaluate``).
+        """
         ctrl = self.controller
         cfg = ctrl.cfg
         # the public boundary: float64 arrays here (Pinocchio's inputs of their shape),
@@ -288,20 +293,22 @@ class FusedStep:
             ):
                 ref = ctrl._reference(t)
                 position, velocity, acceleration = ref
-        return self._step(t, q, v, force_arr, ref, position, velocity, acceleration)
+        return self._step(t, q, v, force_arr, ref, position, velocity, acceleration, x)
 
-    def _step(self, t, q, v, force_arr, ref, position, velocity, acceleration):
+    def _step(self, t, q, v, force_arr, ref, position, velocity, acceleration, x_given=None):
         """The step after the first checks (see :meth:`step`)."""
         ctrl = self.controller
         cfg = ctrl.cfg
         desired = cfg.force_law.desired
         lam_d = self._zero_k if desired is None else cfg.force_law.desired_at(t, self.sizes[1])
         model, data, rec = self.model, self.data, self.record
-        x = ctrl._x
+        x = ctrl._x if x_given is None else x_given
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         flags = self._prepare(rec, t, q, v, position, velocity, acceleration, x, force_arr, lam_d)
         if flags & ~(kc.RANK_J_A | kc.ONE_CALL):
-            return self._invalid(flags, t, q, v, force_arr, ref, (position, velocity, acceleration))
+            return self._invalid(
+                flags, t, q, v, force_arr, ref, (position, velocity, acceleration), x_given
+            )
         conditioning = self._policy()
         if conditioning is False:
             return None  # damped near a singularity: the reference path
@@ -323,13 +330,14 @@ class FusedStep:
             status_value, residual = _STATUSES[status], float(self.residual[0])
         else:
             status_value, residual = self._distribute(status, q, x, out)
-        ctrl._x = ctrl.project(x_next)
+        if x_given is None:
+            ctrl._x = ctrl.project(x_next)
         s = self._slices
         if ref is None:
             ref = ReferenceSample(out[s[7]], out[s[8]], out[s[9]])
         elif type(ref) is not ReferenceSample:
             ref = ReferenceSample(*ref)
-        return ControlOutput(
+        output = ControlOutput(
             out[s[0]],
             out[s[1]],
             out[s[2]],
@@ -342,6 +350,9 @@ class FusedStep:
             out[s[6]],
             conditioning,
         )
+        if x_given is None:
+            return output
+        return output, np.concatenate([self.p_dot, self.e_f_dot])
 
     def _policy(self) -> Conditioning | bool | None:
         """The singularity policy on the computed condition numbers (False: damped step)."""
@@ -362,7 +373,7 @@ class FusedStep:
                 return False
         return Conditioning(cd, ca)
 
-    def _invalid(self, flags: int, t: float, q, v, force, ref, sample) -> ControlOutput | None:
+    def _invalid(self, flags: int, t: float, q, v, force, ref, sample, x_given) -> Any:
         """A singular A_d, or inputs the kernel refused.
 
         Raise what the reference path raises, or convert them (sizes are checked, other
@@ -390,7 +401,7 @@ class FusedStep:
             else:
                 ref = ReferenceSample(*(np.ascontiguousarray(p) for p in ctrl._reference(t)))
                 sample = ref
-            return self._step(t, q, v, force, ref, *sample)
+            return self._step(t, q, v, force, ref, *sample, x_given)
         which = flags - kc.NONFINITE
         if which == 0:
             as_vector(q, robot.nq, "q")

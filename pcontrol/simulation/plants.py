@@ -191,6 +191,14 @@ class ReducedPlant:
         self._assemble(dynamics=False)
         return self.q
 
+    def set_state(self, theta: np.ndarray, theta_dot: np.ndarray) -> None:
+        """Assemble at (theta, theta_dot) (m,), (m,), from the last configuration.
+
+        Then :meth:`multipliers` gives the dynamics there: for continuous-time control.
+        """
+        kd.set_input(self.record, theta, theta_dot)
+        self._assemble()
+
     def start(self, q0: np.ndarray, theta_dot: np.ndarray) -> None:
         """Start at an assembled configuration q0 (nq,) with independent velocities (m,)."""
         self.errors[2] = 0.0

@@ -230,11 +230,13 @@ class Simulator:
         n_steps = math.floor(duration / period + 1e-9)
         log = RunLog()
         compiled = self.jit and not self.continuous and compiled_plant_supported(plant)
+        compiled_continuous = self.jit and self.continuous and compiled_plant_supported(plant)
         if self.plant_model == "constraint_dynamics":
             run = self._run_constraint_compiled if compiled else self._run_pinocchio
             run(theta, theta_dot, n_steps, period, log, progress)
         elif self.continuous:
-            self._run_continuous(theta, theta_dot, n_steps, log, progress)
+            run = self._run_continuous_compiled if compiled_continuous else self._run_continuous
+            run(theta, theta_dot, n_steps, log, progress)
         elif compiled:
             self._run_reduced_compiled(theta, theta_dot, n_steps, period, log, progress)
         else:
@@ -374,6 +376,57 @@ class Simulator:
                 self._closure_max = max(self._closure_max, plant.closure_max)
                 tau_prev = tau
                 bar.update()
+
+    def _run_continuous_compiled(self, theta, theta_dot, n_steps, log, progress):
+        """``_run_continuous`` on the compiled plant and the fused law (the same stages).
+
+        An evaluation the fused law hands back (``damped`` near a singularity) takes the
+        reference code at the plant's state.
+        """
+        ctrl, h, m = self.controller, self.plant_step, self.plant.m
+        plant = ReducedPlant(self.plant, h)
+        plant.start(self._guess, theta_dot)
+        n_x = ctrl.internal_state.size
+        y = np.concatenate([theta, theta_dot, ctrl.internal_state])
+        last_force = [None]
+
+        def closed_loop(t, z):
+            """The plant and the law at (t, z): output, x_dot, theta_ddot, lambda."""
+            plant.set_state(z[:m], z[m : 2 * m])
+            x = z[2 * m :]
+            ev = ctrl.evaluate_compiled(t, plant.q, plant.v, last_force[0], x)
+            if ev is None:
+                reference = ctrl.evaluate(
+                    t, ctrl.robot.state(plant.q.copy(), plant.v.copy()), last_force[0], x
+                )
+                ev = (reference.output, reference.x_dot)
+            lam = plant.multipliers(ev[0].tau_a)
+            if self.measure_force:
+                last_force[0] = lam
+            return ev[0], ev[1], plant.theta_ddot.copy(), lam
+
+        def deriv(t, z):
+            _, x_dot, theta_ddot, _ = closed_loop(t, z)
+            return np.concatenate([z[m : 2 * m], theta_ddot, x_dot])
+
+        with self._progress(n_steps, progress) as bar:
+            for k in range(n_steps + 1):
+                t = k * h
+                out, x_dot, theta_ddot, lam = closed_loop(t, y)
+                now = plant.sample()
+                M_bar = plant.M_bar.copy()
+                self._log_values(
+                    log, t, now.theta, now.theta_dot, now.q, now.closure_residual, out, lam,
+                    lambda M_bar=M_bar: M_bar,
+                )  # fmt: skip
+                if k == n_steps:
+                    break
+                k1 = np.concatenate([y[m : 2 * m], theta_ddot, x_dot])
+                y = rk4(deriv, t, y, h, k1=k1)
+                y[2 * m :] = ctrl.project(y[2 * m :])
+                bar.update()
+        ctrl.internal_state = y[2 * m : 2 * m + n_x]
+        self._closure_max = max(self._closure_max, plant.closure_max)
 
     def _run_continuous(self, theta, theta_dot, n_steps, log, progress):
         ctrl, h, m = self.controller, self.plant_step, self.plant.m

@@ -80,10 +80,11 @@ print(json.dumps({"jit": JIT_ENABLED, "ctrl": ctrl.jit, "cache": CACHE_DIR,
 
 
 def test_no_recompilation_and_the_numpy_switch():
-    """A second process loads every kernel from the cache (no compilation); with
+    """Another process loads every kernel from the cache (no compilation); with
     PCONTROL_NO_JIT=1 the numpy path runs and gives the same torques."""
-    run(STEP)  # fills the cache if this environment had not compiled yet
     fused = run(STEP)
+    if fused["misses"]:  # this environment had not compiled them yet: now it has
+        fused = run(STEP)
     assert fused["jit"]
     assert fused["ctrl"]
     assert fused["misses"] == 0
@@ -108,9 +109,8 @@ def test_a_read_only_install_caches_in_the_user_folder(tmp_path):
     code = """
 import json, numpy as np
 from pcontrol.kernels import CACHE_DIR, linalg
-sv = np.empty(2)
-linalg.condition_number(np.eye(3)[:, :2], np.empty((2, 3)), sv)
-stats = linalg.condition_number.stats
+linalg.cholesky(np.eye(2))
+stats = linalg.cholesky.stats
 print(json.dumps({"cache": CACHE_DIR, "file": linalg.__file__,
                   "hits": sum(stats.cache_hits.values())}))
 """

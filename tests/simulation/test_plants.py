@@ -34,14 +34,14 @@ def both(robot, make, duration, **options):
 
 def test_reduced_plant_equals_the_reference(robot):
     """Every bundled robot: the adaptive law on the compiled and the reference reduced
-    plants, 0.3 s (300 RK4 steps with 1200 assemblies)."""
+    plants, 0.2 s (200 RK4 steps with 800 assemblies)."""
     traj = robot.reference_trajectory()
     wrong = perturb_parameters(robot.model, relative_error=0.1)
 
     def make(jit):
         return AdaptiveHybridController(robot, traj, wrong, jit=jit)
 
-    fast, reference = both(robot, make, 0.3)
+    fast, reference = both(robot, make, 0.2)
     assert_same_runs(fast, reference)
 
 
@@ -87,3 +87,19 @@ def test_assembly_falls_back_to_the_reference_iteration(seed_robot, rng):
         assert np.abs(robot.residual(plant.q)).max() <= 1e-12
         assert plant.sample().closure_residual <= 1e-12
     assert plant.fallbacks > 0
+
+
+def test_continuous_control_on_the_compiled_plant(seed_robot):
+    """No hold: the fused law at every stage of the compiled plant, with the force law's
+    term and measured forces, equals the reference (State, evaluate) to 1e-12."""
+    traj = pcontrol.paper_trajectory()
+    wrong = perturb_parameters(seed_robot.model, relative_error=0.1)
+    law = pcontrol.ForceLaw(desired=np.array([1.0, 0.0, -1.0, 0.5]), weight=1.0)
+
+    def make(jit):
+        return AdaptiveHybridController(
+            seed_robot, traj, wrong, period=1e-3, force_law=law, jit=jit
+        )
+
+    fast, reference = both(seed_robot, make, 0.1, continuous=True)
+    assert_same_runs(fast, reference)

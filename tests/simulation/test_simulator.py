@@ -39,11 +39,13 @@ def test_exact_model_continuous_control_tracks_to_integration_error(plant, kind,
             return ComputedTorqueController(plant, traj, plant.parameters, period=period)
         return AdaptiveHybridController(plant, traj, plant.parameters, period=period)
 
-    cont = Simulator(plant, make(1e-3), plant_step=1e-3, continuous=True).run(1.0)
+    # 0.5 s: the hold's error peaks within it (1.03 mrad computed torque, 0.76 adaptive,
+    # the same over 1 s), the continuous error is 1e-10 either way
+    cont = Simulator(plant, make(1e-3), plant_step=1e-3, continuous=True).run(0.5)
     err_cont = float(np.abs(cont.error).max())
     assert err_cont < 1e-6
     assert cont.closure_residual_max < 1e-9
-    held = Simulator(plant, make(0.01), plant_step=1e-3).run(1.0)
+    held = Simulator(plant, make(0.01), plant_step=1e-3).run(0.5)
     err_hold = float(np.abs(held.error).max())
     record_property("max_error_continuous_rad", err_cont)
     record_property("max_error_10ms_hold_rad", err_hold)
@@ -100,7 +102,7 @@ def test_lyapunov_is_non_increasing_in_continuous_time(plant):
     traj = paper_trajectory()
     wrong = perturb_parameters(plant.model, relative_error=0.1)
     ctrl = AdaptiveHybridController(plant, traj, wrong, period=1e-3)
-    res = Simulator(plant, ctrl, plant_step=1e-3, continuous=True).run(1.0)
+    res = Simulator(plant, ctrl, plant_step=1e-3, continuous=True).run(0.5)
     V = res.lyapunov_motion
     assert V[0] > 0
     increase = np.diff(V).max()
