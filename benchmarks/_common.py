@@ -51,7 +51,7 @@ def machine() -> dict[str, Any]:
 
 def versions(extra: Sequence[str] = ()) -> dict[str, str]:
     """Versions of the packages that matter for the timings."""
-    names = ["pcontrol", "pin", "numpy", "scipy", "qpsolvers", "osqp", *extra]
+    names = ["pcontrol", "pin", "numpy", "scipy", "numba", "qpsolvers", "osqp", "mujoco", *extra]
     out = {}
     for name in names:
         try:

@@ -51,7 +51,7 @@ def measure(robot: pcontrol.Robot, repeat: int, number: int) -> dict:
 
     state_samples = samples(lambda: robot.state(q, v), repeat=repeat, number=number)
     step_samples = samples(stepper(True), repeat=repeat, number=number)
-    numpy_samples = samples(stepper(False), repeat=max(3, repeat // 4), number=max(1, number // 4))
+    numpy_samples = samples(stepper(False), repeat=max(5, repeat // 2), number=max(2, number // 8))
     st, step, numpy = stats(state_samples), stats(step_samples), stats(numpy_samples)
     return {
         "n": robot.n,

@@ -10,9 +10,10 @@ inertia +10 %, min_norm, 10 ms zero-order hold, 1 ms RK4 plant step) on:
 * MuJoCo (``mj_step`` with its RK4 integrator at 1 ms, the same MJCF robot), with the
   fused and the numpy step, when ``mujoco`` is installed (``pip install pcontrol[mujoco]``).
 
-Each plant runs in repeated blocks (the machine is shared: ranges over blocks are
-reported with the medians); the tracking error of each run shows that they simulate the
-same thing.
+Each plant runs once in every block, the blocks repeated (the machine is shared and its
+load drifts): the medians and ranges over the blocks are reported, and the ratio to the
+bare loop is taken within each block (its median and range). The tracking error of each
+run shows that they simulate the same thing.
 
     python benchmarks/simulation.py [--quick] [--json PATH]
 """
@@ -145,8 +146,8 @@ def mujoco_loop(jit: bool):
 
 def main() -> None:
     args = parser(__doc__.splitlines()[0]).parse_args()
-    duration, blocks = (0.2, 2) if args.quick else (5.0, 5)
-    slow = 0.2 if args.quick else 1.0  # the numpy paths are run shorter
+    duration, blocks = (0.2, 2) if args.quick else (2.0, 11)
+    slow = 0.2 if args.quick else 0.5  # the numpy paths are run shorter
     plants = [
         ("pcontrol reduced plant (default), compiled", pcontrol_plant("reduced", True), duration),
         ("pcontrol reduced plant, numpy path", pcontrol_plant("reduced", False), slow),
@@ -193,9 +194,12 @@ def main() -> None:
                 "closure_residual": extra[name][1],
             }
         )
-    base = next(r for r in rows if r["plant"].startswith("bare") and "fused" in r["plant"])
+    base = next(r["plant"] for r in rows if r["plant"].startswith("bare") and "fused" in r["plant"])
     for r in rows:
-        r["vs_bare_fused"] = r["sim_per_wall"] / base["sim_per_wall"]
+        ratios = np.array(raw[r["plant"]]) / np.array(raw[base])
+        r["vs_bare_fused"] = float(np.median(ratios))
+        r["vs_bare_min"] = float(ratios.min())
+        r["vs_bare_max"] = float(ratios.max())
     print(
         table(
             rows,
@@ -204,7 +208,9 @@ def main() -> None:
                 ("sim_per_wall", "sim s / wall s", ".1f"),
                 ("min", "min", ".1f"),
                 ("max", "max", ".1f"),
-                ("vs_bare_fused", "x bare loop", ".2f"),
+                ("vs_bare_fused", "x bare loop (per block)", ".2f"),
+                ("vs_bare_min", "min", ".2f"),
+                ("vs_bare_max", "max", ".2f"),
                 ("rms_error_mrad", "RMS error [mrad]", ".3f"),
                 ("closure_residual", "loop gap", ".1e"),
             ],

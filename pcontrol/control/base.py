@@ -455,7 +455,7 @@ class HybridControllerBase:
             scale = np.sqrt(rho)
             G = scale * (L @ robot.S)
             g = scale * (L @ h_hat - lam_c)
-        return DistributionProblem.build(
+        problem = DistributionProblem.build(
             state.J_a,
             u,
             robot.torque_lower,
@@ -467,6 +467,8 @@ class HybridControllerBase:
             trusted=True,
             motion_weight=lambda: np.linalg.inv(state.reduced_inertia(p_hat)),
         )
+        problem.__dict__["null_space"] = state.actuation_null_space  # the same basis
+        return problem
 
     def _reference(self, t: float) -> ReferenceSample:
         """The reference at t, checked: shapes (m,) and finite values."""

@@ -17,7 +17,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ..kernels import JIT_ENABLED
 from ..kernels.kinematics import new_kinematics
 
 if TYPE_CHECKING:
@@ -25,7 +24,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FusedKinematics",
-    "fused_supported",
     "joint_axes",
     "kinematics_record",
     "motions_view",
@@ -77,11 +75,6 @@ def motions_view(motions) -> np.ndarray:
     Linear then angular part, local axes. A view, like :func:`placements_view`.
     """
     return _contiguous_view(motions, lambda m: (m.linear, m.angular), 6)
-
-
-def fused_supported(robot: Robot) -> bool:
-    """Whether the compiled paths can run for this robot (and numba is enabled)."""
-    return JIT_ENABLED
 
 
 class FusedKinematics:

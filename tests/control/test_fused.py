@@ -15,10 +15,15 @@ from pcontrol import (
 )
 from pcontrol.control import AdaptiveHybridController, ComputedTorqueController, ForceLaw
 from pcontrol.distribution import MinimumNorm
+from pcontrol.kernels import JIT_ENABLED
 from pcontrol.model import perturb_parameters
 from pcontrol.trajectory import ReferenceSample
 
 from conftest import reachable_states
+
+pytestmark = pytest.mark.skipif(
+    not JIT_ENABLED, reason="compares the compiled path with the numpy path (numba is off)"
+)
 
 FIELDS = ("tau_a", "u", "gamma", "e_m", "r", "e_f", "p_hat")
 

@@ -9,6 +9,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 import pcontrol
 from pcontrol.kernels import cache_directory
 
@@ -119,3 +122,17 @@ print(json.dumps({"cache": CACHE_DIR, "file": linalg.__file__,
     assert Path(first["cache"]) == tmp_path / "cache" / "pcontrol" / "numba"
     assert any(Path(first["cache"]).rglob("*.nbi"))
     assert run(code, env, cwd=tmp_path)["hits"] == 1
+
+
+def test_jit_true_needs_numba(seed_robot, monkeypatch):
+    """With numba off, jit=True is refused and the default is the numpy path."""
+    import pcontrol.control.base as base
+
+    monkeypatch.setattr(base, "JIT_ENABLED", False)
+    traj, p = pcontrol.paper_trajectory(), seed_robot.parameters
+    with pytest.raises(pcontrol.InvalidInputError, match="jit=True needs numba"):
+        pcontrol.AdaptiveHybridController(seed_robot, traj, p, jit=True)
+    ctrl = pcontrol.AdaptiveHybridController(seed_robot, traj, p)
+    assert not ctrl.jit
+    ctrl.step(0.0, seed_robot.home, np.zeros(seed_robot.n))
+    assert ctrl._fused is None

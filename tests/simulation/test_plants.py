@@ -7,8 +7,13 @@ import pytest
 
 import pcontrol
 from pcontrol import AdaptiveHybridController, ComputedTorqueController, Faults, Simulator
+from pcontrol.kernels import JIT_ENABLED
 from pcontrol.model import perturb_parameters
 from pcontrol.simulation.plants import ReducedPlant
+
+pytestmark = pytest.mark.skipif(
+    not JIT_ENABLED, reason="compares the compiled path with the numpy path (numba is off)"
+)
 
 FIELDS = ("theta", "theta_dot", "q", "tau_a", "u", "gamma", "multipliers", "p_hat", "lyapunov")
 
