@@ -22,6 +22,24 @@ It may import numpy and numba only (nothing else of pcontrol): it is part of the
 foundation layer.
 """
 
-from ._jit import CACHE_DIR, JIT_ENABLED, cache_directory, compiled, jit, structure
+from ._jit import (
+    CACHE_DIR,
+    JIT_ENABLED,
+    cache_directory,
+    compiled,
+    invalidate_stale,
+    jit,
+    kernel_cache_folder,
+    structure,
+)
 
-__all__ = ["CACHE_DIR", "JIT_ENABLED", "cache_directory", "compiled", "jit", "structure"]
+__all__ = [
+    "CACHE_DIR",
+    "JIT_ENABLED",
+    "cache_directory",
+    "compiled",
+    "invalidate_stale",
+    "jit",
+    "kernel_cache_folder",
+    "structure",
+]

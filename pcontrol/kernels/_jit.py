@@ -4,7 +4,9 @@
   decorators return the plain Python functions and the controllers and plants take their
   plain-numpy reference path (:class:`pcontrol.State` and friends).
 * Kernels compile once per environment (``cache=True``): numba caches next to the sources
-  (``pcontrol/kernels/__pycache__``). When that folder is not writable (a read-only
+  (``pcontrol/kernels/__pycache__``); a stamp of every kernel source clears the cache when
+  one changes (:func:`invalidate_stale`: numba alone would keep a kernel's stale callees
+  from other files). When that folder is not writable (a read-only
   install) and ``NUMBA_CACHE_DIR`` is unset, :func:`cache_directory` picks a user cache
   folder (``$XDG_CACHE_HOME/pcontrol/numba``, else ``~/.cache/pcontrol/numba``, else the
   temporary folder) and puts it in ``NUMBA_CACHE_DIR`` before numba is imported; when no
@@ -15,13 +17,23 @@ Imports: nothing of pcontrol (numba, when enabled).
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-__all__ = ["CACHE_DIR", "JIT_ENABLED", "cache_directory", "compiled", "jit", "structure"]
+__all__ = [
+    "CACHE_DIR",
+    "JIT_ENABLED",
+    "cache_directory",
+    "compiled",
+    "invalidate_stale",
+    "jit",
+    "kernel_cache_folder",
+    "structure",
+]
 
 _HERE = Path(__file__).resolve().parent
 
@@ -81,9 +93,60 @@ def _numba_available() -> bool:
     return True
 
 
+def kernel_cache_folder(package: Path, cache_dir: str) -> Path:
+    """The folder where numba caches the kernels of ``package``.
+
+    ``package/__pycache__`` without a cache folder, else the subfolder numba names after
+    the sources' directory (``UserProvidedCacheLocator.get_suitable_cache_subpath``).
+    """
+    if not cache_dir:
+        return package / "__pycache__"
+    source = os.path.abspath(package / "_jit.py")
+    subpath = os.path.dirname(source)
+    hashed = hashlib.sha1(subpath.encode()).hexdigest()
+    return Path(cache_dir) / "_".join([os.path.split(subpath)[-1], hashed])
+
+
+def invalidate_stale(folder: Path, sources: list[Path]) -> bool:
+    """Remove the cached kernels in ``folder`` when any kernel source changed.
+
+    numba keys each function's cache on its own source file only: a kernel that calls one
+    of another file would keep the old callee after that file changed. One stamp of all
+    the sources' contents (``pcontrol-kernels.sha1``) decides for all of them.
+
+    Returns:
+        Whether cached kernels were removed.
+    """
+    digest = hashlib.sha1()
+    for source in sorted(sources):
+        digest.update(source.name.encode())
+        digest.update(source.read_bytes())
+    stamp = folder / "pcontrol-kernels.sha1"
+    try:
+        if stamp.read_text() == digest.hexdigest():
+            return False
+    except OSError:
+        pass
+    removed = False
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for cached in folder.glob("*.nb[ic]"):
+            cached.unlink(missing_ok=True)
+            removed = True
+        stamp.write_text(digest.hexdigest())
+    except OSError:  # pragma: no cover - not writable after all: numba will say so
+        pass
+    return removed
+
+
 _HOW, _FOLDER = cache_directory(_HERE, os.environ)
 if _FOLDER is not None:
     os.environ["NUMBA_CACHE_DIR"] = str(_FOLDER)
+if _HOW != "none":
+    invalidate_stale(
+        kernel_cache_folder(_HERE, os.environ.get("NUMBA_CACHE_DIR", "")),
+        list(_HERE.glob("*.py")),
+    )
 JIT_ENABLED: bool = _numba_available()
 """Whether the compiled kernels are in use (False with ``PCONTROL_NO_JIT=1``)."""
 CACHE_DIR: str = (

@@ -265,3 +265,23 @@ def test_inputs_of_other_types_are_converted(seed_robot):
     ):
         ctrl = AdaptiveHybridController(seed_robot, traj, seed_robot.parameters)
         assert_same(ctrl.step(0.0, q, v), ref.step(0.0, q, v) if q is not s.q else expected)
+
+
+def test_exact_bounded_with_an_active_limit(seed_robot):
+    """Limits 3 % below the min-norm torques' peak: still feasible through gamma, which
+    the exact bounded solution clamps to its interval's end (a limit is active)."""
+    traj = seed_robot.reference_trajectory()
+    ref = traj(0.3)
+    s = seed_robot.reduced_state(ref.position + 2e-3, ref.velocity)
+    free = AdaptiveHybridController(big(seed_robot), traj, seed_robot.parameters, jit=False)
+    peak = float(np.abs(free.step(0.3, s.q, s.v).tau_a).max())
+    robot = seed_robot.with_torque_limits(0.97 * peak)
+
+    def make(**kw):
+        return AdaptiveHybridController(
+            robot, traj, robot.parameters, distribution="exact_bounded", **kw
+        )
+
+    (out,) = both(make, [(0.3, s.q, s.v, None)])
+    assert out.status.value == "ok"
+    assert np.abs(out.tau_a).max() == pytest.approx(0.97 * peak, abs=1e-14)

@@ -136,3 +136,42 @@ def test_jit_true_needs_numba(seed_robot, monkeypatch):
     assert not ctrl.jit
     ctrl.step(0.0, seed_robot.home, np.zeros(seed_robot.n))
     assert ctrl._fused is None
+
+
+def test_a_changed_kernel_source_clears_the_cached_kernels(tmp_path):
+    """numba keys a kernel's cache on its own file only; the stamp of every source
+    clears all cached kernels when any of them changes (and touches nothing else)."""
+    from pcontrol.kernels import invalidate_stale
+
+    sources = [tmp_path / "a.py", tmp_path / "b.py"]
+    for source in sources:
+        source.write_text("x = 1\n")
+    folder = tmp_path / "cache"
+    folder.mkdir()
+
+    def cached():
+        for name in ("a.f-3.py311.nbi", "a.f-3.py311.1.nbc"):
+            (folder / name).write_text("compiled")
+
+    cached()
+    (folder / "a.cpython-311.pyc").write_text("bytecode")
+    assert invalidate_stale(folder, sources)  # no stamp yet
+    assert not list(folder.glob("*.nb?"))
+    cached()
+    assert not invalidate_stale(folder, sources)  # unchanged
+    assert len(list(folder.glob("*.nb?"))) == 2
+    sources[1].write_text("x = 2\n")
+    assert invalidate_stale(folder, sources)
+    assert not list(folder.glob("*.nb?"))
+    assert (folder / "a.cpython-311.pyc").exists()
+
+
+def test_the_cache_folder_is_numbas():
+    from numba.core.caching import UserProvidedCacheLocator
+
+    from pcontrol.kernels import kernel_cache_folder
+
+    kernels = PACKAGE / "kernels"
+    assert kernel_cache_folder(kernels, "") == kernels / "__pycache__"
+    subpath = UserProvidedCacheLocator.get_suitable_cache_subpath(str(kernels / "_jit.py"))
+    assert kernel_cache_folder(kernels, "/c") == Path("/c") / subpath
