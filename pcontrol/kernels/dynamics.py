@@ -35,6 +35,7 @@ from .kinematics import (
     closure_jacobian,
     embedding,
     factor_dependent,
+    forward_kinematics,
     frame_jacobians,
     world_jacobians,
 )
@@ -47,12 +48,15 @@ __all__ = [
     "PLANT_FIELDS",
     "Plant",
     "dynamics",
+    "first_stage_and_predict",
     "multipliers",
     "new_plant",
     "newton",
+    "predicted_newton",
     "reduced_inertia",
     "set_input",
     "stage",
+    "stage_and_predict",
     "stage_done",
     "start",
 ]
@@ -79,6 +83,11 @@ PLANT_FIELDS = (
     "joint_kind",
     "joint_axis",
     "joint_of",
+    # each joint's parent (n_joints,) and placement (n_joints, 3, 3), (n_joints, 3), to
+    # compute data.oMi at a predicted q (see predicted_newton)
+    "parents",
+    "placement_R",
+    "placement_t",
     # the integration: y = [theta, theta_dot] (2m,), the stage derivatives (4, 2m), the
     # stage (0..3) and its input (2m,), its time offset in the step [s]
     "y",
@@ -357,6 +366,34 @@ def stage(pl, tau_a: np.ndarray) -> bool:
     """:func:`dynamics` for tau_a, then :func:`stage_done`: one RK4 stage's kernel work."""
     dynamics(pl, tau_a)
     return stage_done(pl)
+
+
+@jit
+def predicted_newton(pl) -> int:
+    """:func:`newton` at the predicted q, with no Pinocchio call.
+
+    Its placements and joint Jacobians are computed here
+    (:func:`~pcontrol.kernels.kinematics.forward_kinematics`).
+    """
+    forward_kinematics(
+        pl.kin, pl.q, pl.parents, pl.placement_R, pl.placement_t, pl.joint_kind, pl.joint_axis
+    )
+    return newton(pl, pl.tol, True)
+
+
+@jit
+def stage_and_predict(pl, tau_a: np.ndarray) -> int:
+    """:func:`stage`, then :func:`predicted_newton` for the next stage: its code."""
+    dynamics(pl, tau_a)
+    stage_done(pl)
+    return predicted_newton(pl)
+
+
+@jit
+def first_stage_and_predict(pl) -> int:
+    """:func:`stage_done` (the dynamics already computed), then :func:`predicted_newton`."""
+    stage_done(pl)
+    return predicted_newton(pl)
 
 
 @jit

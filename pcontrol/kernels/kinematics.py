@@ -46,6 +46,7 @@ __all__ = [
     "closure_residual",
     "embedding",
     "factor_dependent",
+    "forward_kinematics",
     "frame_jacobians",
     "frame_placements",
     "jlog3",
@@ -236,6 +237,65 @@ def world_jacobians(kin, kind: np.ndarray, axis: np.ndarray, joint: np.ndarray) 
             J0[3, c] = 0.0
             J0[4, c] = 0.0
             J0[5, c] = 0.0
+
+
+@jit
+def forward_kinematics(
+    kin,
+    q: np.ndarray,
+    parents: np.ndarray,
+    placement_R: np.ndarray,
+    placement_t: np.ndarray,
+    kind: np.ndarray,
+    axis: np.ndarray,
+) -> None:
+    """``data.oMi`` at q for one-DoF joints (what ``pin.forwardKinematics`` gives).
+
+    oMi[j] = oMi[parent] placement_j exp(joint j at q): a rotation of q[j - 1] about the
+    local axis (kind 0, Rodrigues) or a translation by q[j - 1] along it (kind 1); joint
+    j moves velocity (and configuration) j - 1, as for every model of one-DoF joints.
+
+    Args:
+        kin: The record (``oMi``, Pinocchio's data.oMi, is written).
+        q: The configuration (n,).
+        parents: (n_joints,) each joint's parent.
+        placement_R: (n_joints, 3, 3) each joint's placement in its parent.
+        placement_t: (n_joints, 3).
+        kind: (n,) 0 revolute, 1 prismatic, per velocity.
+        axis: (n, 3) local axes, per velocity.
+    """
+    oMi = kin.oMi
+    L = np.empty((3, 3))  # placement x joint motion
+    for j in range(1, parents.shape[0]):
+        c = j - 1
+        x, y, z = axis[c, 0], axis[c, 1], axis[c, 2]
+        PR, Pt = placement_R[j], placement_t[j]
+        if kind[c] == 0:
+            sn, cs = math.sin(q[c]), math.cos(q[c])
+            t = 1.0 - cs
+            # Rodrigues: R = I + s [a]x + (1 - c) [a]x^2, |a| = 1
+            M00, M01, M02 = cs + t * x * x, t * x * y - sn * z, t * x * z + sn * y
+            M10, M11, M12 = t * x * y + sn * z, cs + t * y * y, t * y * z - sn * x
+            M20, M21, M22 = t * x * z - sn * y, t * y * z + sn * x, cs + t * z * z
+            for a in range(3):
+                L[a, 0] = PR[a, 0] * M00 + PR[a, 1] * M10 + PR[a, 2] * M20
+                L[a, 1] = PR[a, 0] * M01 + PR[a, 1] * M11 + PR[a, 2] * M21
+                L[a, 2] = PR[a, 0] * M02 + PR[a, 1] * M12 + PR[a, 2] * M22
+            lt0, lt1, lt2 = Pt[0], Pt[1], Pt[2]
+        else:
+            for a in range(3):
+                for b in range(3):
+                    L[a, b] = PR[a, b]
+            d = q[c]
+            lt0 = Pt[0] + d * (PR[0, 0] * x + PR[0, 1] * y + PR[0, 2] * z)
+            lt1 = Pt[1] + d * (PR[1, 0] * x + PR[1, 1] * y + PR[1, 2] * z)
+            lt2 = Pt[2] + d * (PR[2, 0] * x + PR[2, 1] * y + PR[2, 2] * z)
+        g = oMi[parents[j]]  # R[a, b] = g[a + 3 b], t = g[9:12]
+        out = oMi[j]
+        for a in range(3):
+            for b in range(3):
+                out[a + 3 * b] = g[a] * L[0, b] + g[a + 3] * L[1, b] + g[a + 6] * L[2, b]
+            out[9 + a] = g[9 + a] + g[a] * lt0 + g[a + 3] * lt1 + g[a + 6] * lt2
 
 
 @jit

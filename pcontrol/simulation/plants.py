@@ -78,10 +78,18 @@ class ReducedPlant:
         self.theta_ddot, self.M_bar, self.errors = f(m), f((m, m)), f(3)
         self.lam = f(k)
         self._zero = f(n)
-        axes = joint_axes(robot.model)
+        model = robot.model
+        axes = joint_axes(model)
         self._placements_only = axes is not None  # forwardKinematics, J in the kernel
         if axes is None:
             axes = (np.zeros(n, dtype=np.int64), f((n, 3)), np.zeros(n, dtype=np.int64))
+        # joint j moving velocity j - 1: the placements too can be computed in the kernel
+        self._own_placements = axes[2].tolist() == list(range(1, model.njoints))
+        tree = (
+            np.array(list(model.parents), dtype=np.int64),
+            np.array([model.jointPlacements[j].rotation for j in range(model.njoints)]),
+            np.array([model.jointPlacements[j].translation for j in range(model.njoints)]),
+        )
         self.fallbacks = 0  # stages assembled by the reference code
         self.record = kd.new_plant(
             (
@@ -95,6 +103,7 @@ class ReducedPlant:
                 self.tolerance,
                 float(h),
                 *axes,
+                *tree,
                 f(2 * m),  # y
                 f((4, 2 * m)),  # k
                 0,  # stage
@@ -131,6 +140,8 @@ class ReducedPlant:
         self._dynamics = compiled(kd.dynamics, self.record, tau)
         self._multipliers = compiled(kd.multipliers, self.record, tau, self.lam)
         self._first_stage = compiled(kd.stage_done, self.record)
+        self._stage_and_predict = compiled(kd.stage_and_predict, self.record, tau)
+        self._first_stage_and_predict = compiled(kd.first_stage_and_predict, self.record)
 
     # ------------------------------------------------------------------ stages
     def _kinematics(self) -> None:
@@ -228,37 +239,49 @@ class ReducedPlant:
 
         The first stage is the dynamics last computed (:meth:`multipliers` with the same
         tau_a); on return the plant is assembled at the new state. Each further stage:
-        the predicted q, its kinematics, Newton (one step, checked where crba gives the
-        kinematics again), C v + N by rnea (``pin.nonLinearEffects`` leaves other
-        accelerations in the data, measured: not usable for Adot v), then the kernel's
-        dynamics and RK4 bookkeeping.
+        the predicted q with its placements, joint Jacobians and one Newton step (in the
+        previous stage's kernel for one-DoF joints, else after ``pin.forwardKinematics``),
+        the step checked where crba gives the kinematics again, C v + N by rnea
+        (``pin.nonLinearEffects`` leaves other accelerations in the data, measured: not
+        usable for Adot v), then the kernel's dynamics, RK4 bookkeeping and the next
+        prediction.
         """
         tau_a = np.ascontiguousarray(tau_a, dtype=float)
         rec, stage_kernel = self.record, self._stage
-        self._first_stage(rec)  # the first stage: the dynamics already computed
         model, data, q, v = self.model, self.data, self.q, self.v
-        newton, tol, moved = self._newton, self.tolerance, kd.MOVED
+        newton, tol, moved, accepted = self._newton, self.tolerance, kd.MOVED, kd.ACCEPTED
         crba, rnea, zero = pin.crba, pin.rnea, self._zero
         placements = self._placements_only
         kinematics = pin.forwardKinematics if placements else pin.computeJointJacobians
-        for _ in range(4 * substeps - 1):
-            kinematics(model, data, q)
-            code = newton(rec, tol, placements)
+        own = self._own_placements  # the prediction's placements and Newton step in the kernel
+        predict = self._stage_and_predict
+        if own:
+            code = self._first_stage_and_predict(rec)  # the dynamics already computed
+        else:
+            self._first_stage(rec)
+        for stage in range(4 * substeps):
+            if not own:  # the prediction's kinematics by Pinocchio, then Newton's step
+                kinematics(model, data, q)
+                code = newton(rec, tol, placements)
             if code == moved:
-                crba(model, data, q, _WORLD)
+                crba(model, data, q, _WORLD)  # M, and the kinematics to check the step
                 code = newton(rec, tol, False)
                 while code == moved:  # rare: a second Newton step
                     crba(model, data, q, _WORLD)
                     code = newton(rec, tol, False)
-                if code != kd.ACCEPTED:
+                if code != accepted:
                     self._fallback()
-            elif code == kd.ACCEPTED:
+            elif code == accepted:
                 crba(model, data, q, _WORLD)
             else:
                 self._fallback()
             rnea(model, data, q, v, zero)  # C v + N, and a - g for Adot v
-            stage_kernel(rec, tau_a)
-        self._assemble()
+            if stage == 4 * substeps - 1:
+                break  # assembled at the new state, ready for the next sample
+            if own:
+                code = predict(rec, tau_a)
+            else:
+                stage_kernel(rec, tau_a)
 
     @property
     def closure_max(self) -> float:

@@ -186,7 +186,7 @@ class RunLog:
                 out.gamma,
                 multipliers,
                 float(closure_residual),
-                str(out.status.value if hasattr(out.status, "value") else out.status),
+                str(getattr(out.status, "_value_", out.status)),  # an enum's value, fast
                 out.motion_residual,
                 out.p_hat,
                 v_total,

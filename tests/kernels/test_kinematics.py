@@ -120,3 +120,27 @@ def test_a_singular_A_d_is_reported(seed_robot):
     kinematics.closure_jacobian(fk.record)
     fk.A[:, seed_robot.idx_d[0]] = 0.0
     assert kinematics.embedding(fk.record) != 0
+
+
+def test_placements_and_joint_jacobians_from_q_are_pinocchios(robot, rng):
+    """data.oMi by the kernels' forward kinematics, data.J from the placements: equal to
+    pin.forwardKinematics and pin.computeJointJacobians (1e-15)."""
+    from pcontrol.model.fused import joint_axes
+
+    model = robot.model
+    fk = kinematics_record(robot)
+    kind, axis, joint = joint_axes(model)
+    assert joint.tolist() == list(range(1, model.njoints))
+    parents = np.array(list(model.parents), dtype=np.int64)
+    rotations = np.array([model.jointPlacements[j].rotation for j in range(model.njoints)])
+    translations = np.array([model.jointPlacements[j].translation for j in range(model.njoints)])
+    for _ in range(3):
+        q = robot.home + rng.normal(size=robot.nq)
+        pin.computeJointJacobians(model, fk.data, q)
+        oMi, J = fk.oMi.copy(), np.array(fk.data.J)
+        fk.oMi[1:] = 0.0
+        fk.data.J[:] = 0.0
+        kinematics.forward_kinematics(fk.record, q, parents, rotations, translations, kind, axis)
+        kinematics.world_jacobians(fk.record, kind, axis, joint)
+        np.testing.assert_allclose(fk.oMi, oMi, atol=2e-15)
+        np.testing.assert_allclose(fk.data.J, J, atol=5e-15)

@@ -108,3 +108,25 @@ def test_continuous_control_on_the_compiled_plant(seed_robot):
 
     fast, reference = both(seed_robot, make, 0.1, continuous=True)
     assert_same_runs(fast, reference)
+
+
+@pytest.mark.parametrize("mode", ["placements by Pinocchio", "joint Jacobians by Pinocchio"])
+def test_the_plant_without_its_own_kinematics(seed_robot, mode):
+    """The stages of robots whose joints the kernels cannot move themselves (placements
+    from pin.forwardKinematics, or data.J from pin.computeJointJacobians): the same
+    states as the default (1e-13)."""
+    traj = pcontrol.paper_trajectory()
+    q0 = seed_robot.assemble(traj(0.0).position).q
+    tau = np.array([0.1, -0.2, 0.05])
+    states = []
+    for fallback in (False, True):
+        plant = ReducedPlant(seed_robot, 1e-3)
+        if fallback:
+            plant._own_placements = False
+            plant._placements_only = mode.startswith("placements")
+        plant.start(q0, traj(0.0).velocity)
+        for _ in range(5):
+            plant.multipliers(tau)
+            plant.advance(tau, 10)
+        states.append(np.concatenate([plant.q, plant.v]))
+    np.testing.assert_allclose(states[0], states[1], atol=1e-13)
