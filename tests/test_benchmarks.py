@@ -7,6 +7,7 @@ script runs, prints its table and writes the JSON it documents.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -24,6 +25,7 @@ def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
         text=True,
         timeout=600,
         cwd=BENCHMARKS,
+        env={**os.environ, "PCONTROL_NO_JIT": "0"},  # they time the compiled path too
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     data = json.loads(out.read_text())

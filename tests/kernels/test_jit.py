@@ -85,9 +85,10 @@ print(json.dumps({"jit": JIT_ENABLED, "ctrl": ctrl.jit, "cache": CACHE_DIR,
 def test_no_recompilation_and_the_numpy_switch():
     """Another process loads every kernel from the cache (no compilation); with
     PCONTROL_NO_JIT=1 the numpy path runs and gives the same torques."""
-    fused = run(STEP)
+    jit = {"PCONTROL_NO_JIT": "0"}  # whatever this session runs with
+    fused = run(STEP, jit)
     if fused["misses"]:  # this environment had not compiled them yet: now it has
-        fused = run(STEP)
+        fused = run(STEP, jit)
     assert fused["jit"]
     assert fused["ctrl"]
     assert fused["misses"] == 0
@@ -108,6 +109,7 @@ def test_a_read_only_install_caches_in_the_user_folder(tmp_path):
         "PYTHONPATH": str(site),
         "XDG_CACHE_HOME": str(tmp_path / "cache"),
         "NUMBA_CACHE_DIR": "",
+        "PCONTROL_NO_JIT": "0",
     }
     code = """
 import json, numpy as np
