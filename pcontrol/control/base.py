@@ -321,7 +321,10 @@ class HybridControllerBase:
             fused = self._fused = self._make_fused()
         if fused is False:
             return None
-        return fused.step(t, q, v, force, np.ascontiguousarray(x, dtype=float))
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != self._x.shape:
+            x = as_vector(x, self._x.size, "internal state")  # raises
+        return fused.step(t, q, v, force, x)
 
     def _fused_law(self) -> int | None:
         """The compiled law of this controller (None: only the reference path)."""
