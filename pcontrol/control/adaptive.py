@@ -20,6 +20,8 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InvalidInputError
+from ..kernels import compiled
+from ..kernels.control import ADAPTIVE, clip_box
 from ..model import Robot
 from ..model.parameters import n_parameters, parameter_scales
 from ..trajectory import Trajectory
@@ -36,6 +38,8 @@ __all__ = [
     "default_parameter_bounds",
 ]
 
+
+_CLIP: list = []  # clip_box compiled for float64 C vectors, at the first projection
 
 DEFAULT_ADAPTATION = 20.0
 """Default relative adaptation rate gamma: Gamma^-1 = gamma * diag(parameter_scales**2)."""
@@ -135,6 +139,9 @@ class AdaptiveHybridController(HybridControllerBase):
         singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``
             (:data:`SINGULARITY_POLICIES`).
         name: Name reported in results (default ``"adaptive_hybrid"``).
+        jit: Take the fused (compiled) step (default: yes unless ``PCONTROL_NO_JIT=1``);
+            False takes the plain-numpy reference path. Both give the same results to
+            rounding.
     """
 
     name = "adaptive_hybrid"
@@ -182,6 +189,8 @@ class AdaptiveHybridController(HybridControllerBase):
         else:
             self._gamma_inv = as_spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
         self.adapting = bool(np.any(self._gamma_inv))
+        positive = self._gamma_inv > 0 if self._gamma_inv.ndim == 1 else None
+        self._gamma_active = None if positive is None or positive.all() else positive
         self.Lambda2 = (
             np.zeros((m, k)) if Lambda2 is None else as_matrix(Lambda2, (m, k), "Lambda2")
         )
@@ -224,13 +233,24 @@ class AdaptiveHybridController(HybridControllerBase):
         self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
 
     def project(self, x: np.ndarray) -> np.ndarray:
-        """Project the estimates onto the parameter bounds, or the physical set."""
+        """Project the estimates onto the parameter bounds, or the physical set (in place).
+
+        Both paths (fused and reference) project here after every update; returns x.
+        """
         if self._metric is not None:
             self._metric.project(x[: self._p0.size])
         elif self._bounds is not None:
             n_p = self._p0.size
-            np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
+            if self.jit and x.flags.c_contiguous and x.dtype == np.float64:
+                if not _CLIP:
+                    _CLIP.append(compiled(clip_box, x, x, x))
+                _CLIP[0](x[:n_p], self._bounds[0], self._bounds[1])
+            else:
+                np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
         return x
+
+    def _fused_law(self) -> int | None:
+        return ADAPTIVE if type(self)._motion is AdaptiveHybridController._motion else None
 
     def _motion(self, state, ref, p_hat, e_f, e_f_dot):
         theta, theta_dot = state.theta, state.theta_dot
@@ -264,8 +284,8 @@ class AdaptiveHybridController(HybridControllerBase):
             if self._metric is not None:
                 parameter = self._metric.energy(p_err)
             elif self._gamma_inv.ndim == 1:
-                active = self._gamma_inv > 0
-                if not np.all(active):  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
+                active = self._gamma_active
+                if active is not None:  # Gamma infinite where Gamma^-1 = 0: p~ frozen there
                     parameter = 0.5 * float(
                         p_err[active] @ (p_err[active] / self._gamma_inv[active])
                     )

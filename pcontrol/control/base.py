@@ -41,22 +41,23 @@ from __future__ import annotations
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
 from ..distribution import (
     DistributionProblem,
-    DistributionStatus,
     damped_distribution,
     make_distributor,
 )
 from ..errors import InvalidInputError, PControlError, SingularityWarning
+from ..kernels import JIT_ENABLED
 from ..model import Conditioning, Robot, SingularityThresholds, State
 from ..model.parameters import n_parameters, physical_consistency
 from ..trajectory import ReferenceSample, Trajectory
 from ..validation import as_matrix, as_spd, as_vector
 from .force_law import ForceLaw
+from .output import ControlEvaluation, ControlOutput
 
 __all__ = [
     "SINGULARITY_POLICIES",
@@ -101,49 +102,6 @@ def _check_distributor(distributor: Any, options: dict | None) -> Any:
     return distributor
 
 
-class ControlOutput(NamedTuple):
-    """What one control step returns: the torques and how they were obtained.
-
-    Attributes:
-        tau_a: Actuator torques (n_a,) [N m or N], within the limits.
-        u: Reduced generalised force asked of the actuators (m,).
-        gamma: Null-space coordinate of tau_a (r,) (internal force).
-        status: Redistribution status (``ok``, ``saturated``, ``infeasible``,
-            ``solver_failed``).
-        motion_residual: max |J_a^T tau_a - u|.
-        reference: The reference sample used.
-        e_m: Position error theta~ - theta~_d (m,).
-        r: Sliding variable (m,) (zero-length for computed torque).
-        e_f: Filtered force error (k,) [N s].
-        p_hat: Parameter estimate used for this step (n_p,).
-        conditioning: cond(A_d), cond(J_a) (None with the ``ignore`` policy).
-    """
-
-    tau_a: np.ndarray
-    u: np.ndarray
-    gamma: np.ndarray
-    status: DistributionStatus
-    motion_residual: float
-    reference: ReferenceSample
-    e_m: np.ndarray
-    r: np.ndarray
-    e_f: np.ndarray
-    p_hat: np.ndarray
-    conditioning: Conditioning
-
-
-class ControlEvaluation(NamedTuple):
-    """A pure evaluation of the control law: output and internal-state derivative.
-
-    Attributes:
-        output: The step's output.
-        x_dot: Time derivative of the internal state (p_hat, e_f).
-    """
-
-    output: ControlOutput
-    x_dot: np.ndarray
-
-
 @dataclass
 class _Common:
     """Configuration shared by the controllers (internal)."""
@@ -180,9 +138,18 @@ class HybridControllerBase:
         singularity: SingularityThresholds | None = None,
         singularity_policy: str = "warn",
         name: str | None = None,
+        jit: bool | None = None,
     ) -> None:
         if name is not None:
             self.name = name
+        if jit and not JIT_ENABLED:
+            raise InvalidInputError(
+                "jit=True needs numba (a dependency of pcontrol) and PCONTROL_NO_JIT unset",
+                name="jit",
+                expected="numba available",
+                received=jit,
+            )
+        self.jit = JIT_ENABLED if jit is None else bool(jit)
         if singularity_policy not in SINGULARITY_POLICIES:
             raise InvalidInputError(
                 f"unknown singularity policy {singularity_policy!r}; valid: "
@@ -263,6 +230,7 @@ class HybridControllerBase:
             )
         self._x0 = np.concatenate([self._p0, np.zeros(k)])
         self._x = self._x0.copy()
+        self._fused: Any = None  # the compiled step, built at the first step
 
     # ------------------------------------------------------------------ internal state
     @property
@@ -325,10 +293,57 @@ class HybridControllerBase:
         Returns:
             The actuator torques and the step's diagnostics.
         """
+        if self.jit:
+            fused = self._fused
+            if fused is None:
+                fused = self._fused = self._make_fused()
+            if fused is not False:
+                out = fused.step(t, q, v, force)
+                if out is not None:
+                    return out
         state = self.cfg.robot.state(q, v, data=self.cfg.data)
         evaluation = self.evaluate(t, state, force, self._x)
         self._x = self.project(self._x + self.cfg.period * evaluation.x_dot)
         return evaluation.output
+
+    def evaluate_compiled(
+        self, t: float, q: np.ndarray, v: np.ndarray, force: np.ndarray | None, x: np.ndarray
+    ) -> tuple[ControlOutput, np.ndarray] | None:
+        """:meth:`evaluate` at (q, v) on the fused path: ``(output, x_dot)``.
+
+        None when only the reference path can evaluate (the numpy path, a law of its own,
+        a damped step). ``x``: the internal state, a float64 array (n_p + k,).
+        """
+        if not self.jit:
+            return None
+        fused = self._fused
+        if fused is None:
+            fused = self._fused = self._make_fused()
+        if fused is False:
+            return None
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.shape != self._x.shape:
+            x = as_vector(x, self._x.size, "internal state")  # raises
+        return fused.step(t, q, v, force, x)
+
+    def _fused_law(self) -> int | None:
+        """The compiled law of this controller (None: only the reference path)."""
+        return None
+
+    def _make_fused(self) -> Any:
+        """The compiled step (:class:`~pcontrol.control.fused.FusedStep`), or False."""
+        law = self._fused_law()
+        if law is None:
+            return False
+        from .fused import FusedStep
+
+        return FusedStep(self, law)
+
+    def _output(
+        self, tau, u, gamma, status, residual, ref, e_m, r, e_f, p_hat, conditioning
+    ) -> ControlOutput:
+        """A :class:`ControlOutput` from the fused step's arrays (internal)."""
+        return ControlOutput(tau, u, gamma, status, residual, ref, e_m, r, e_f, p_hat, conditioning)
 
     def evaluate(
         self, t: float, state: State, force: np.ndarray | None, x: np.ndarray
@@ -443,7 +458,7 @@ class HybridControllerBase:
             scale = np.sqrt(rho)
             G = scale * (L @ robot.S)
             g = scale * (L @ h_hat - lam_c)
-        return DistributionProblem.build(
+        problem = DistributionProblem.build(
             state.J_a,
             u,
             robot.torque_lower,
@@ -455,6 +470,8 @@ class HybridControllerBase:
             trusted=True,
             motion_weight=lambda: np.linalg.inv(state.reduced_inertia(p_hat)),
         )
+        problem.__dict__["null_space"] = state.actuation_null_space  # the same basis
+        return problem
 
     def _reference(self, t: float) -> ReferenceSample:
         """The reference at t, checked: shapes (m,) and finite values."""

@@ -33,11 +33,13 @@ import numpy as np
 
 from ..control import AdaptiveHybridController, HybridControllerBase
 from ..errors import AssemblyError, InvalidInputError
+from ..kernels import JIT_ENABLED
 from ..model import PinocchioConstraintSolver, Robot, forward_dynamics
 from ..trajectory import Trajectory
 from ..validation import as_vector
 from .faults import Faults, Sensor
 from .integrators import rk4
+from .plants import ConstraintPlant, ReducedPlant, compiled_plant_supported
 from .result import RunLog, SimulationResult
 
 __all__ = ["Simulator", "check_reference"]
@@ -47,17 +49,24 @@ def check_reference(robot: Robot, trajectory: Trajectory, duration: float, dt: f
     """Raise if the reference leaves the workspace (cannot be assembled) within the run.
 
     The reference is sampled every ``dt`` [s] over [0, duration] and assembled by
-    continuation from the home pose.
+    continuation from the home pose (compiled Newton steps when available, the reference
+    iteration otherwise and whenever Newton does not converge).
 
     Raises:
         InvalidInputError: With ``t`` [s], the first time it cannot be assembled, and
             ``residual``.
     """
+    plant = ReducedPlant(robot, dt) if compiled_plant_supported(robot) else None
+    if plant is not None:
+        plant.start(robot.home, np.zeros(robot.m))
     q = robot.home
     for t in np.arange(0.0, duration + 0.5 * dt, dt):
         position = as_vector(trajectory(float(t)).position, robot.m, "reference position")
         try:
-            q = robot.assemble(position, guess=q).q
+            if plant is None:
+                q = robot.assemble(position, guess=q).q
+            else:
+                plant.assemble_at(position)
         except AssemblyError as exc:
             raise InvalidInputError(
                 f"the reference leaves the workspace at t = {t:.4g} s (theta~_d = "
@@ -84,6 +93,10 @@ class Simulator:
         measure_force: Give the controller the plant's closure forces (else ``None``).
         faults: Measurement noise, dropped and delayed samples (:class:`Faults`); not with
             ``continuous``.
+        jit: Integrate with the compiled plants (:mod:`pcontrol.simulation.plants`;
+            default: yes unless ``PCONTROL_NO_JIT=1``, for robots with nq = nv and sampled
+            control); False takes the reference path (a :class:`pcontrol.State` per
+            stage). Both give the same trajectories to rounding.
     """
 
     def __init__(
@@ -97,6 +110,7 @@ class Simulator:
         continuous: bool = False,
         measure_force: bool = True,
         faults: Faults | None = None,
+        jit: bool | None = None,
     ) -> None:
         if plant_model not in ("reduced", "constraint_dynamics"):
             raise InvalidInputError(
@@ -154,6 +168,7 @@ class Simulator:
         self.continuous = continuous
         self.measure_force = measure_force
         self.faults = faults
+        self.jit = JIT_ENABLED if jit is None else bool(jit)
         self._p_true = plant.parameters
 
     # ------------------------------------------------------------------ plant
@@ -214,10 +229,16 @@ class Simulator:
         self._closure_max = 0.0
         n_steps = math.floor(duration / period + 1e-9)
         log = RunLog()
+        compiled = self.jit and not self.continuous and compiled_plant_supported(plant)
+        compiled_continuous = self.jit and self.continuous and compiled_plant_supported(plant)
         if self.plant_model == "constraint_dynamics":
-            self._run_pinocchio(theta, theta_dot, n_steps, period, log, progress)
+            run = self._run_constraint_compiled if compiled else self._run_pinocchio
+            run(theta, theta_dot, n_steps, period, log, progress)
         elif self.continuous:
-            self._run_continuous(theta, theta_dot, n_steps, log, progress)
+            run = self._run_continuous_compiled if compiled_continuous else self._run_continuous
+            run(theta, theta_dot, n_steps, log, progress)
+        elif compiled:
+            self._run_reduced_compiled(theta, theta_dot, n_steps, period, log, progress)
         else:
             self._run_sampled(theta, theta_dot, n_steps, period, log, progress)
         settings = {
@@ -236,13 +257,27 @@ class Simulator:
         return log.result(self, settings)
 
     def _log(self, log, t, state, out, fd):
+        self._log_values(
+            log,
+            t,
+            state.theta,
+            state.theta_dot,
+            state.q,
+            float(np.abs(state.residual).max()),
+            out,
+            fd.multipliers,
+            lambda: state.M_bar,
+        )
+
+    def _log_values(self, log, t, theta, theta_dot, q, residual, out, multipliers, M_bar):
+        """Log an instant; ``M_bar()`` gives the plant's reduced inertia (for V)."""
         ctrl = self.controller
         if isinstance(ctrl, AdaptiveHybridController):
-            lyap = ctrl.lyapunov(out, state.M_bar, self._p_true)
+            lyap = ctrl.lyapunov(out, M_bar(), self._p_true)
             v_total, v_motion = lyap.total, lyap.motion
         else:
             v_total = v_motion = float("nan")
-        log.add(t, state, out, fd.multipliers, v_total, v_motion)
+        log.add(t, theta, theta_dot, q, residual, out, multipliers, v_total, v_motion)
 
     def _progress(self, n_steps, progress):
         from tqdm.auto import tqdm
@@ -279,6 +314,119 @@ class Simulator:
                     k1 = None
                 tau_prev = tau
                 bar.update()
+
+    def _run_reduced_compiled(self, theta, theta_dot, n_steps, period, log, progress):
+        """``_run_sampled`` on the compiled reduced plant (same sequence of evaluations)."""
+        ctrl = self.controller
+        plant = ReducedPlant(self.plant, self.plant_step)
+        plant.start(self._guess, theta_dot)
+        tau_prev = np.zeros(self.plant.n_a)
+        sensor = self._sensor if self.faults is not None else None  # None: exact
+        with self._progress(n_steps, progress) as bar:
+            for k in range(n_steps + 1):
+                t = k * period
+                now = plant.sample()
+                force = plant.multipliers(tau_prev) if self.measure_force else None
+                if sensor is None:
+                    out = ctrl.step(t, now.q, now.v, force)
+                else:
+                    out = ctrl.step(t, *sensor(now.q, now.v, force))
+                tau = out.tau_a
+                lam = plant.multipliers(tau)
+                M_bar = plant.M_bar.copy()
+                self._log_values(
+                    log, t, now.theta, now.theta_dot, now.q, now.closure_residual, out, lam,
+                    lambda M_bar=M_bar: M_bar,
+                )  # fmt: skip
+                if k == n_steps:
+                    break
+                plant.advance(tau, self.substeps)
+                tau_prev = tau
+                bar.update()
+        self._closure_max = max(self._closure_max, plant.closure_max)
+
+    def _run_constraint_compiled(self, theta, theta_dot, n_steps, period, log, progress):
+        """``_run_pinocchio`` with the compiled RK4 stages (same sequence of evaluations)."""
+        robot, ctrl = self.plant, self.controller
+        start = robot.reduced_state(theta, theta_dot, guess=self._guess)
+        plant = ConstraintPlant(robot, self.plant_step, self.baumgarte)
+        plant.start(start.q, start.v)
+        tau_prev = np.zeros(robot.n_a)
+        idx_i, qidx_i = robot.idx_i, robot.qidx_i
+        with self._progress(n_steps, progress) as bar:
+            for k in range(n_steps + 1):
+                t = k * period
+                q, v = plant.q.copy(), plant.v.copy()
+                force = plant.dynamics(tau_prev)[1] if self.measure_force else None
+                if self.faults is None:
+                    out = ctrl.step(t, q, v, force)
+                else:
+                    out = ctrl.step(t, *self._sensor(q, v, force))
+                tau = out.tau_a
+                residual = plant.residual()
+                self._closure_max = max(self._closure_max, residual)
+                a0, lam = plant.dynamics(tau)
+                self._log_values(
+                    log, t, q[qidx_i], v[idx_i], q, residual, out, lam,
+                    lambda q=q: plant.reduced_inertia(q),
+                )  # fmt: skip
+                if k == n_steps:
+                    break
+                plant.advance(tau, self.substeps, a0)
+                self._closure_max = max(self._closure_max, plant.closure_max)
+                tau_prev = tau
+                bar.update()
+
+    def _run_continuous_compiled(self, theta, theta_dot, n_steps, log, progress):
+        """``_run_continuous`` on the compiled plant and the fused law (the same stages).
+
+        An evaluation the fused law hands back (``damped`` near a singularity) takes the
+        reference code at the plant's state.
+        """
+        ctrl, h, m = self.controller, self.plant_step, self.plant.m
+        plant = ReducedPlant(self.plant, h)
+        plant.start(self._guess, theta_dot)
+        n_x = ctrl.internal_state.size
+        y = np.concatenate([theta, theta_dot, ctrl.internal_state])
+        last_force = [None]
+
+        def closed_loop(t, z):
+            """The plant and the law at (t, z): output, x_dot, theta_ddot, lambda."""
+            plant.set_state(z[:m], z[m : 2 * m])
+            x = z[2 * m :]
+            ev = ctrl.evaluate_compiled(t, plant.q, plant.v, last_force[0], x)
+            if ev is None:
+                reference = ctrl.evaluate(
+                    t, ctrl.robot.state(plant.q.copy(), plant.v.copy()), last_force[0], x
+                )
+                ev = (reference.output, reference.x_dot)
+            lam = plant.multipliers(ev[0].tau_a)
+            if self.measure_force:
+                last_force[0] = lam
+            return ev[0], ev[1], plant.theta_ddot.copy(), lam
+
+        def deriv(t, z):
+            _, x_dot, theta_ddot, _ = closed_loop(t, z)
+            return np.concatenate([z[m : 2 * m], theta_ddot, x_dot])
+
+        with self._progress(n_steps, progress) as bar:
+            for k in range(n_steps + 1):
+                t = k * h
+                out, x_dot, theta_ddot, lam = closed_loop(t, y)
+                now = plant.sample()
+                M_bar = plant.M_bar.copy()
+                self._log_values(
+                    log, t, now.theta, now.theta_dot, now.q, now.closure_residual, out, lam,
+                    lambda M_bar=M_bar: M_bar,
+                )  # fmt: skip
+                if k == n_steps:
+                    break
+                k1 = np.concatenate([y[m : 2 * m], theta_ddot, x_dot])
+                y = rk4(deriv, t, y, h, k1=k1)
+                y[2 * m :] = ctrl.project(y[2 * m :])
+                bar.update()
+        ctrl.internal_state = y[2 * m : 2 * m + n_x]
+        self._closure_max = max(self._closure_max, plant.closure_max)
 
     def _run_continuous(self, theta, theta_dot, n_steps, log, progress):
         ctrl, h, m = self.controller, self.plant_step, self.plant.m
