@@ -1,18 +1,262 @@
-"""Input validation shared by every module: shapes, finiteness, positive definiteness."""
+"""Input validation shared by every public entry point: types, shapes, finiteness, ranges.
+
+Every public function and constructor of pcontrol coerces and checks its arguments
+through these functions, at its boundary only (never on the internal hot path). A wrong
+input is an :class:`~pcontrol.errors.InvalidInputError` naming the argument (``name``),
+what was expected (``expected``) and what came (``received``).
+
+Rules common to all of them: ``None`` is refused unless the caller allows it (where a
+docstring says what ``None`` means); numbers are real (complex values, booleans and text
+are refused, even text that looks like a number); NaN is always refused, infinities
+unless allowed.
+
+Imports: numpy, :mod:`pcontrol.errors`.
+"""
 
 from __future__ import annotations
 
+import math
+import numbers
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["as_matrix", "as_spd", "as_vector"]
+__all__ = [
+    "as_choice",
+    "as_flag",
+    "as_integer",
+    "as_matrix",
+    "as_scalar",
+    "as_spd",
+    "as_text",
+    "as_vector",
+    "check_options",
+]
+
+_REAL_KINDS = frozenset("fiu")  # float, signed and unsigned integer dtypes
+
+
+def _describe(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _holds_booleans(value: Any) -> bool:
+    """Whether a Python sequence holds booleans (numpy would read True as 1.0)."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return any(_holds_booleans(v) for v in value)
+    return False
+
+
+def _real_array(value: Any, name: str, expected: Any) -> np.ndarray:
+    """``value`` as a float array, refusing None, text, booleans, complex and objects."""
+    if value is None or _holds_booleans(value):
+        raise InvalidInputError(
+            f"{name} is {'None' if value is None else 'boolean'}; expected {expected}",
+            name=name,
+            expected=expected,
+            received=None,
+        )
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested sequences
+        raise InvalidInputError(
+            f"{name} must be numeric ({expected}); could not read {_describe(value)}: {exc}",
+            name=name,
+            expected=expected,
+            received=_describe(value),
+        ) from None
+    if arr.dtype.kind not in _REAL_KINDS:
+        kind = {
+            "b": "booleans",
+            "c": "complex numbers",
+            "U": "text",
+            "S": "bytes",
+            "O": "objects",
+        }.get(arr.dtype.kind, f"dtype {arr.dtype}")
+        raise InvalidInputError(
+            f"{name} must be real numbers ({expected}), got {kind}: {_describe(value)}",
+            name=name,
+            expected=expected,
+            received=_describe(value),
+        )
+    return arr.astype(float)
+
+
+def as_scalar(
+    value: Any,
+    name: str,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    strict: bool = False,
+    allow_inf: bool = False,
+) -> float:
+    """A real number, finite unless ``allow_inf``, within ``[minimum, maximum]``.
+
+    Args:
+        value: The input.
+        name: The argument's name (for the error).
+        minimum: Smallest valid value (exclusive when ``strict``).
+        maximum: Largest valid value.
+        strict: ``value > minimum`` instead of ``>=``.
+        allow_inf: Accept +-inf.
+
+    Raises:
+        InvalidInputError: Not a real number, NaN, inf (unless allowed), out of range.
+    """
+    bound = ""
+    if minimum is not None:
+        bound = f"{'>' if strict else '>='} {minimum:g}"
+    if maximum is not None:
+        bound += (" and " if bound else "") + f"<= {maximum:g}"
+    expected = "a real number" + (f" {bound}" if bound else "")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.ndarray)):
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {type(value).__name__} {_describe(value)}",
+            name=name,
+            expected=expected,
+            received=_describe(value),
+        )
+    arr = _real_array(value, name, expected)
+    if arr.shape not in ((), (1,)):
+        raise InvalidInputError(
+            f"{name} must be {expected}, got an array of shape {arr.shape}",
+            name=name,
+            expected=expected,
+            received=arr.shape,
+        )
+    x = float(arr.reshape(()))
+    if math.isnan(x) or (math.isinf(x) and not allow_inf):
+        raise InvalidInputError(
+            f"{name} must be {'a number' if allow_inf else 'finite'}, got {x}",
+            name=name,
+            expected=expected,
+            received=x,
+        )
+    low = minimum is not None and (x <= minimum if strict else x < minimum)
+    high = maximum is not None and x > maximum
+    if low or high:
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {x:g}",
+            name=name,
+            expected=expected,
+            received=x,
+        )
+    return x
+
+
+def as_integer(
+    value: Any, name: str, *, minimum: int | None = None, maximum: int | None = None
+) -> int:
+    """An integer (an int, or a float with an integral value) within ``[minimum, maximum]``.
+
+    Raises:
+        InvalidInputError: Not an integer (booleans included), or out of range.
+    """
+    bound = []
+    if minimum is not None:
+        bound.append(f">= {minimum}")
+    if maximum is not None:
+        bound.append(f"<= {maximum}")
+    expected = "an integer" + (f" {' and '.join(bound)}" if bound else "")
+    integral = isinstance(value, (numbers.Integral, np.integer)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+    if not integral and isinstance(value, (float, np.floating)) and float(value).is_integer():
+        integral = True
+    if not integral:
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {type(value).__name__} {_describe(value)}",
+            name=name,
+            expected=expected,
+            received=_describe(value),
+        )
+    n = int(value)
+    if (minimum is not None and n < minimum) or (maximum is not None and n > maximum):
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {n}", name=name, expected=expected, received=n
+        )
+    return n
+
+
+def as_flag(value: Any, name: str) -> bool:
+    """A boolean (True or False, numpy booleans included; not 0/1 or text).
+
+    Raises:
+        InvalidInputError: Anything else.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InvalidInputError(
+        f"{name} must be True or False, got {type(value).__name__} {_describe(value)}",
+        name=name,
+        expected="True or False",
+        received=_describe(value),
+    )
+
+
+def as_text(value: Any, name: str, *, allow_empty: bool = False) -> str:
+    """A string (non-empty unless ``allow_empty``).
+
+    Raises:
+        InvalidInputError: Not a string, or empty.
+    """
+    if not isinstance(value, str) or (not value and not allow_empty):
+        raise InvalidInputError(
+            f"{name} must be a {'' if allow_empty else 'non-empty '}string, got "
+            f"{type(value).__name__} {_describe(value)}",
+            name=name,
+            expected="a string",
+            received=_describe(value),
+        )
+    return value
+
+
+def as_choice(value: Any, name: str, choices: Iterable[str]) -> str:
+    """One of the given names.
+
+    Raises:
+        InvalidInputError: Anything else; the error lists the valid names (``expected``).
+    """
+    valid = tuple(choices)
+    if not isinstance(value, str) or value not in valid:
+        raise InvalidInputError(
+            f"unknown {name} {_describe(value)}; valid: {', '.join(repr(c) for c in valid)}",
+            name=name,
+            expected=valid,
+            received=_describe(value),
+        )
+    return value
+
+
+def check_options(options: Mapping[str, Any], valid: Iterable[str], where: str) -> None:
+    """Refuse keyword options that are not among ``valid`` (listing the valid ones).
+
+    Raises:
+        InvalidInputError: With ``name`` the first unknown option and ``expected`` the valid.
+    """
+    allowed = tuple(valid)
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise InvalidInputError(
+            f"{where}: unknown option{'s' if len(unknown) > 1 else ''} "
+            f"{', '.join(map(repr, unknown))}; valid options: {', '.join(allowed)}",
+            name=unknown[0],
+            expected=allowed,
+            received=tuple(unknown),
+        )
 
 
 def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> np.ndarray:
     """Convert ``value`` to a float vector of shape (size,), checking it.
+
+    A scalar is accepted for ``size == 1``.
 
     Args:
         value: Array-like input.
@@ -21,19 +265,10 @@ def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> n
         allow_inf: Accept +-inf (never NaN).
 
     Raises:
-        InvalidInputError: Wrong shape, non-numeric, NaN, or inf when not allowed; the
-            error carries ``name``, ``expected`` and ``received``.
+        InvalidInputError: None, non-numeric (text, booleans, complex), wrong shape, NaN, or
+            inf when not allowed; the error carries ``name``, ``expected`` and ``received``.
     """
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(
-            f"{name} must be a numeric array of shape ({size},); could not convert "
-            f"{type(value).__name__}: {exc}",
-            name=name,
-            expected=(size,),
-            received=type(value).__name__,
-        ) from None
+    arr = _real_array(value, name, f"a real vector of shape ({size},)")
     if arr.ndim == 0 and size == 1:
         arr = arr.reshape(1)
     if arr.shape != (size,):
@@ -53,17 +288,9 @@ def as_matrix(value: Any, shape: tuple[int, int], name: str) -> np.ndarray:
     A scalar is read as that scalar times the identity, a vector as a diagonal.
 
     Raises:
-        InvalidInputError: Wrong shape or non-finite entries.
+        InvalidInputError: None, non-numeric, wrong shape or non-finite entries.
     """
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(
-            f"{name} must be numeric: {exc}",
-            name=name,
-            expected=shape,
-            received=type(value).__name__,
-        ) from None
+    arr = _real_array(value, name, f"a real matrix of shape {shape}")
     if arr.ndim == 0 and shape[0] == shape[1]:
         arr = arr * np.eye(shape[0])
     elif arr.ndim == 1 and shape[0] == shape[1] and arr.shape == (shape[0],):

@@ -1,0 +1,121 @@
+"""The validation layer: what each coercion accepts, and the error of what it refuses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pcontrol.errors import InvalidInputError
+from pcontrol.validation import (
+    as_choice,
+    as_flag,
+    as_integer,
+    as_matrix,
+    as_scalar,
+    as_spd,
+    as_text,
+    as_vector,
+    check_options,
+)
+
+NOT_REAL = [None, "1.5", "abc", True, np.bool_(False), 1 + 2j, {"a": 1}, object(), [1, None]]
+
+
+def _refused(fn, value, name="x"):
+    with pytest.raises(InvalidInputError) as info:
+        fn(value)
+    err = info.value
+    assert err.name == name
+    assert err.expected is not None
+    return err
+
+
+@pytest.mark.parametrize("value", NOT_REAL, ids=repr)
+def test_as_vector_refuses_what_is_not_real(value):
+    _refused(lambda v: as_vector(v, 1, "x"), value)
+    _refused(lambda v: as_vector([v, 1.0], 2, "x"), value)
+
+
+def test_as_vector_refuses_complex_arrays_and_text_arrays():
+    _refused(lambda v: as_vector(v, 2, "x"), np.array([1.0 + 0j, 2.0]))
+    _refused(lambda v: as_vector(v, 2, "x"), np.array(["1", "2"]))
+    _refused(lambda v: as_vector(v, 2, "x"), [[1.0], [2.0, 3.0]])  # ragged
+
+
+def test_as_vector_shapes_and_finiteness():
+    assert np.array_equal(as_vector([1, 2], 2, "x"), [1.0, 2.0])
+    assert as_vector(3, 1, "x").shape == (1,)
+    assert as_vector(np.float32(3), 1, "x").dtype == float
+    assert np.array_equal(as_vector([1, np.inf], 2, "x", allow_inf=True), [1.0, np.inf])
+    err = _refused(lambda v: as_vector(v, 3, "x"), [1.0, 2.0])
+    assert err.expected == (3,)
+    assert err.received == (2,)
+    _refused(lambda v: as_vector(v, 2, "x"), [1.0, np.nan])
+    _refused(lambda v: as_vector(v, 2, "x"), [1.0, np.inf])
+    _refused(lambda v: as_vector(v, 2, "x", allow_inf=True), [1.0, np.nan])
+
+
+@pytest.mark.parametrize("value", NOT_REAL, ids=repr)
+def test_as_scalar_refuses_what_is_not_real(value):
+    _refused(lambda v: as_scalar(v, "x"), value)
+
+
+def test_as_scalar_ranges():
+    assert as_scalar(2, "x") == 2.0
+    assert as_scalar(np.float64(2.5), "x", minimum=0.0, strict=True) == 2.5
+    assert as_scalar(np.array(3.0), "x") == 3.0
+    assert as_scalar(0.0, "x", minimum=0.0) == 0.0
+    assert as_scalar(np.inf, "x", allow_inf=True) == np.inf
+    _refused(lambda v: as_scalar(v, "x", minimum=0.0, strict=True), 0.0)
+    _refused(lambda v: as_scalar(v, "x", minimum=0.0), -1e-300)
+    _refused(lambda v: as_scalar(v, "x", maximum=1.0), 1.0 + 1e-15)
+    _refused(lambda v: as_scalar(v, "x"), np.inf)
+    _refused(lambda v: as_scalar(v, "x", allow_inf=True), np.nan)
+    _refused(lambda v: as_scalar(v, "x"), np.ones(2))
+    err = _refused(lambda v: as_scalar(v, "x", minimum=1.0, maximum=2.0), 3.0)
+    assert "x must be a real number >= 1 and <= 2" in str(err)
+
+
+def test_as_integer():
+    assert as_integer(3, "x") == 3
+    assert as_integer(np.int64(3), "x", minimum=0) == 3
+    assert as_integer(3.0, "x") == 3
+    for bad in (3.5, True, "3", None, np.nan, np.inf, [3]):
+        _refused(lambda v: as_integer(v, "x"), bad)
+    _refused(lambda v: as_integer(v, "x", minimum=0), -1)
+    _refused(lambda v: as_integer(v, "x", maximum=5), 6)
+
+
+def test_as_flag_text_choice_and_options():
+    assert as_flag(np.bool_(True), "x") is True
+    for bad in (0, 1, "yes", None):
+        _refused(lambda v: as_flag(v, "x"), bad)
+    assert as_text("a", "x") == "a"
+    for bad in ("", None, 1, b"a"):
+        _refused(lambda v: as_text(v, "x"), bad)
+    assert as_text("", "x", allow_empty=True) == ""
+    assert as_choice("b", "x", ("a", "b")) == "b"
+    err = _refused(lambda v: as_choice(v, "x", ("a", "b")), "c")
+    assert err.expected == ("a", "b")
+    assert "'a', 'b'" in str(err)
+    _refused(lambda v: as_choice(v, "x", ("a", "b")), None)
+    check_options({"a": 1}, ("a", "b"), "f")
+    with pytest.raises(InvalidInputError, match="unknown option 'c'; valid options: a, b") as info:
+        check_options({"c": 1}, ("a", "b"), "f")
+    assert info.value.name == "c"
+
+
+def test_as_matrix_and_spd():
+    assert np.array_equal(as_matrix(2.0, (2, 2), "x"), 2 * np.eye(2))
+    assert np.array_equal(as_matrix([1.0, 2.0], (2, 2), "x"), np.diag([1.0, 2.0]))
+    _refused(lambda v: as_matrix(v, (2, 3), "x"), 1.0)
+    _refused(lambda v: as_matrix(v, (2, 2), "x"), None)
+    _refused(lambda v: as_matrix(v, (2, 2), "x"), "abc")
+    _refused(lambda v: as_matrix(v, (2, 2), "x"), np.eye(2) * (1 + 1j))
+    spd = as_spd([[2.0, 1.0], [1.0 + 1e-12, 2.0]], 2, "x")  # rounding: symmetrised
+    assert np.array_equal(spd, spd.T)
+    assert abs(spd[0, 1] - (1.0 + 0.5e-12)) < 1e-15
+    _refused(lambda v: as_spd(v, 2, "x"), [[1.0, 2.0], [0.0, 1.0]])  # not symmetric
+    _refused(lambda v: as_spd(v, 2, "x"), [[1.0, 2.0], [2.0, 1.0]])  # indefinite
+    _refused(lambda v: as_spd(v, 2, "x"), 0.0)
+    assert np.array_equal(as_spd(0.0, 2, "x", semi=True), np.zeros((2, 2)))
