@@ -29,6 +29,7 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
   the command line.
 """
 
+from ._version import __version__
 from .control import (
     AdaptiveHybridController,
     ComputedTorqueController,
@@ -99,8 +100,6 @@ from .trajectory import (
     Trajectory,
     paper_trajectory,
 )
-
-__version__ = "0.1.0"
 
 __all__ = [
     "AdaptiveHybridController",

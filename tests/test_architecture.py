@@ -30,6 +30,8 @@ PACKAGE = Path(pcontrol.__file__).resolve().parent
 ROOT = PACKAGE.parent
 
 LAYERS = {
+    "pcontrol._version": 0,
+    "pcontrol.provenance": 0,
     "pcontrol.errors": 0,
     "pcontrol.validation": 0,
     "pcontrol.trajectory": 0,
@@ -45,7 +47,13 @@ LAYERS = {
     "pcontrol.__main__": 5,
 }
 # the foundation modules, in the order they may import each other
-FOUNDATION = ("pcontrol.errors", "pcontrol.validation", "pcontrol.trajectory")
+FOUNDATION = (
+    "pcontrol._version",
+    "pcontrol.provenance",
+    "pcontrol.errors",
+    "pcontrol.validation",
+    "pcontrol.trajectory",
+)
 MAX_LINES = 600
 LONG_MODULES: dict[str, str] = {}  # module -> why it may be longer (none today)
 
