@@ -8,7 +8,11 @@ what was expected (``expected``) and what came (``received``).
 Rules common to all of them: ``None`` is refused unless the caller allows it (where a
 docstring says what ``None`` means); numbers are real (complex values, booleans and text
 are refused, even text that looks like a number); NaN is always refused, infinities
-unless allowed.
+unless allowed. ``magnitude=`` (vectors and matrices) or ``maximum=`` (scalars) bounds
+a value's size; :data:`LARGEST` (1e150) is the bound pcontrol uses for quantities that are
+squared or multiplied on the way (gains, weights, measurements): beyond it a square
+overflows double precision (about 1.8e308), so no norm, energy or least-squares problem
+of the value is finite.
 
 Imports: numpy, :mod:`pcontrol.errors`.
 """
@@ -25,6 +29,7 @@ import numpy as np
 from .errors import InvalidInputError
 
 __all__ = [
+    "LARGEST",
     "as_choice",
     "as_flag",
     "as_integer",
@@ -35,6 +40,9 @@ __all__ = [
     "as_vector",
     "check_options",
 ]
+
+LARGEST = 1e150
+"""The largest magnitude accepted where a value gets squared (its square stays finite)."""
 
 _REAL_KINDS = frozenset("fiu")  # float, signed and unsigned integer dtypes
 
@@ -253,7 +261,14 @@ def check_options(options: Mapping[str, Any], valid: Iterable[str], where: str) 
         )
 
 
-def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> np.ndarray:
+def as_vector(
+    value: Any,
+    size: int,
+    name: str,
+    *,
+    allow_inf: bool = False,
+    magnitude: float | None = None,
+) -> np.ndarray:
     """Convert ``value`` to a float vector of shape (size,), checking it.
 
     A scalar is accepted for ``size == 1``.
@@ -263,10 +278,13 @@ def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> n
         size: Expected length.
         name: Name used in error messages.
         allow_inf: Accept +-inf (never NaN).
+        magnitude: Largest absolute value of a finite entry (e.g. :data:`LARGEST`);
+            default no bound.
 
     Raises:
-        InvalidInputError: None, non-numeric (text, booleans, complex), wrong shape, NaN, or
-            inf when not allowed; the error carries ``name``, ``expected`` and ``received``.
+        InvalidInputError: None, non-numeric (text, booleans, complex), wrong shape, NaN,
+            inf when not allowed, or an entry beyond ``magnitude``; the error carries
+            ``name``, ``expected`` and ``received``.
     """
     arr = _real_array(value, name, f"a real vector of shape ({size},)")
     if arr.ndim == 0 and size == 1:
@@ -279,16 +297,27 @@ def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> n
             received=arr.shape,
         )
     _check_finite(arr, name, allow_inf)
+    _check_magnitude(arr, name, magnitude)
     return arr
 
 
-def as_matrix(value: Any, shape: tuple[int, int], name: str) -> np.ndarray:
+def as_matrix(
+    value: Any, shape: tuple[int, int], name: str, *, magnitude: float | None = None
+) -> np.ndarray:
     """Convert ``value`` to a finite float matrix of the given shape.
 
     A scalar is read as that scalar times the identity, a vector as a diagonal.
 
+    Args:
+        value: Array-like input.
+        shape: Expected shape.
+        name: Name used in error messages.
+        magnitude: Largest absolute value of an entry (e.g. :data:`LARGEST`); default no
+            bound.
+
     Raises:
-        InvalidInputError: None, non-numeric, wrong shape or non-finite entries.
+        InvalidInputError: None, non-numeric, wrong shape, non-finite entries, or an entry
+            beyond ``magnitude``.
     """
     arr = _real_array(value, name, f"a real matrix of shape {shape}")
     if arr.ndim == 0 and shape[0] == shape[1]:
@@ -304,20 +333,32 @@ def as_matrix(value: Any, shape: tuple[int, int], name: str) -> np.ndarray:
             received=arr.shape,
         )
     _check_finite(arr, name, False)
+    _check_magnitude(arr, name, magnitude)
     return arr
 
 
-def as_spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
+def as_spd(
+    value: Any, size: int, name: str, *, semi: bool = False, magnitude: float | None = None
+) -> np.ndarray:
     """A symmetric positive definite (or semi-definite) matrix, checked.
 
     A scalar is read as that scalar times the identity, a vector as a diagonal.
     Asymmetry up to 1e-10 (relative) is rounding: the matrix is symmetrised.
 
+    Args:
+        value: Array-like input.
+        size: Its size (size, size).
+        name: Name used in error messages.
+        semi: Accept positive semi-definite matrices.
+        magnitude: Largest absolute value of an entry (e.g. :data:`LARGEST`); default no
+            bound.
+
     Raises:
-        InvalidInputError: Wrong shape, non-finite, not symmetric, or not positive
-            (semi-)definite; the error carries ``name``, ``expected`` and ``received``.
+        InvalidInputError: Wrong shape, non-finite, an entry beyond ``magnitude``, not
+            symmetric, or not positive (semi-)definite; the error carries ``name``,
+            ``expected`` and ``received``.
     """
-    mat = as_matrix(value, (size, size), name)
+    mat = as_matrix(value, (size, size), name, magnitude=magnitude)
     asym = float(np.abs(mat - mat.T).max(initial=0.0))
     if asym > 1e-10 * max(1.0, float(np.abs(mat).max(initial=0.0))):
         raise InvalidInputError(
@@ -348,5 +389,21 @@ def _check_finite(arr: np.ndarray, name: str, allow_inf: bool) -> None:
             f"{name} contains {'NaN' if allow_inf else 'NaN or inf'} at index {where}",
             name=name,
             expected="finite values",
+            received=arr,
+        )
+
+
+def _check_magnitude(arr: np.ndarray, name: str, magnitude: float | None) -> None:
+    if magnitude is None:
+        return
+    bad = np.abs(arr) > magnitude
+    bad &= np.isfinite(arr)  # infinities were allowed or refused before
+    if bad.any():
+        where = np.argwhere(bad)[:5].tolist()
+        raise InvalidInputError(
+            f"{name} has entries beyond {magnitude:g} in magnitude at index {where} "
+            f"(largest {float(np.abs(arr[bad]).max()):.3g})",
+            name=name,
+            expected=f"|entries| <= {magnitude:g}",
             received=arr,
         )

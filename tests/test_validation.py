@@ -119,3 +119,17 @@ def test_as_matrix_and_spd():
     _refused(lambda v: as_spd(v, 2, "x"), [[1.0, 2.0], [2.0, 1.0]])  # indefinite
     _refused(lambda v: as_spd(v, 2, "x"), 0.0)
     assert np.array_equal(as_spd(0.0, 2, "x", semi=True), np.zeros((2, 2)))
+
+
+def test_magnitude_bounds_vectors_and_matrices():
+    from pcontrol.validation import LARGEST
+
+    assert np.array_equal(as_vector([1e150, -1e150], 2, "x", magnitude=LARGEST), [1e150, -1e150])
+    err = _refused(lambda v: as_vector(v, 2, "x", magnitude=LARGEST), [1.0, -1e200])
+    assert "1e+150" in str(err)
+    assert as_vector([1e200, np.inf], 2, "x", magnitude=None, allow_inf=True)[0] == 1e200
+    _refused(lambda v: as_vector(v, 2, "x", magnitude=LARGEST, allow_inf=True), [1e200, np.inf])
+    assert np.isinf(as_vector([1.0, np.inf], 2, "x", magnitude=LARGEST, allow_inf=True)[1])
+    _refused(lambda v: as_matrix(v, (2, 2), "x", magnitude=10.0), 11.0)
+    _refused(lambda v: as_spd(v, 2, "x", magnitude=LARGEST), [1.0, 1e200])
+    assert as_spd([1.0, 1e149], 2, "x", magnitude=LARGEST)[1, 1] == 1e149
