@@ -19,12 +19,14 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
   :class:`ExactBounded`, :class:`QuadraticProgram`, :class:`InPlaceOSQP`);
 * :mod:`pcontrol.control`: :class:`AdaptiveHybridController` (the paper's law),
   :class:`ComputedTorqueController` (baseline), :class:`ForceLaw`, :func:`inverse_dynamics`
-  (the exact closed-chain inverse dynamics, redistributed);
+  (the exact closed-chain inverse dynamics, redistributed), :class:`OpenLoop`, and the
+  :class:`Controller` protocol (what the simulator needs of a controller of one's own);
 * :mod:`pcontrol.robots`: the bundled robots, their generators, :func:`load_robot`;
 * :mod:`pcontrol.identification`: :func:`identify` (base parameters and a physical fit
   from logged runs), :func:`fourier_excitation`;
-* :mod:`pcontrol.simulation`: :class:`Simulator`, :class:`SimulationResult`,
-  :class:`MujocoPlant` (optional MuJoCo);
+* :mod:`pcontrol.simulation`: :class:`Simulator` (three plants, any controller, external
+  wrenches: :class:`ExternalWrench`), :class:`SimulationResult` (with its
+  :class:`Termination`), :class:`MujocoPlant` (optional MuJoCo);
 * :mod:`pcontrol.apps`: the paper's section 5 scenario (``pcontrol reproduce``), figures,
   the command line.
 """
@@ -32,11 +34,16 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
 from ._version import __version__
 from .control import (
     AdaptiveHybridController,
+    ClosureTolerance,
     ComputedTorqueController,
+    ContinuousController,
+    ControlEvaluation,
+    Controller,
     ControlOutput,
     ForceLaw,
     InverseDynamics,
     Lyapunov,
+    OpenLoop,
     PhysicalGeometry,
     default_parameter_bounds,
     inverse_dynamics,
@@ -54,6 +61,7 @@ from .distribution import (
 from .errors import (
     AssemblyError,
     AssemblyModeWarning,
+    ClosureWarning,
     InvalidInputError,
     LoopClosureError,
     OutputError,
@@ -91,7 +99,17 @@ from .model import (
     physical_consistency,
 )
 from .robots import bundled_robots, load_robot
-from .simulation import Faults, MujocoPlant, SimulationResult, Simulator, check_reference
+from .simulation import (
+    ExternalWrench,
+    Faults,
+    FrameMotion,
+    MujocoPlant,
+    SimulationResult,
+    Simulator,
+    SpringDamperWall,
+    Termination,
+    check_reference,
+)
 from .trajectory import (
     Polynomial,
     ReferenceSample,
@@ -106,17 +124,24 @@ __all__ = [
     "AssemblyError",
     "AssemblyModeWarning",
     "AssemblyResult",
+    "ClosureTolerance",
+    "ClosureWarning",
     "CompatibilityResult",
     "ComputedTorqueController",
     "Conditioning",
+    "ContinuousController",
+    "ControlEvaluation",
     "ControlOutput",
+    "Controller",
     "Distribution",
     "DistributionProblem",
     "DistributionStatus",
     "ExactBounded",
+    "ExternalWrench",
     "Faults",
     "ForceLaw",
     "ForwardDynamics",
+    "FrameMotion",
     "IdentificationResult",
     "InPlaceOSQP",
     "InvalidInputError",
@@ -127,6 +152,7 @@ __all__ = [
     "Lyapunov",
     "MinimumNorm",
     "MujocoPlant",
+    "OpenLoop",
     "OutputError",
     "PControlError",
     "PhysicalGeometry",
@@ -147,10 +173,12 @@ __all__ = [
     "Sinusoid",
     "SolverError",
     "SolverNotInstalledError",
+    "SpringDamperWall",
     "State",
     "TaskSpace",
     "TaskSpaceSample",
     "TaskSpaceTrajectory",
+    "Termination",
     "Trajectory",
     "UnknownNameError",
     "__version__",

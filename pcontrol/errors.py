@@ -19,6 +19,7 @@ Tree::
     └── OutputError                    a result cannot be written (existing file, unwritable)
 
     SingularityWarning (a UserWarning)     close to a singularity
+    ClosureWarning (a UserWarning)         a measured state off the loops (controllers)
     AssemblyModeWarning (a UserWarning)    pcontrol chose an assembly mode (no home pose given)
 
 Every error pickles with its message and attributes (``__reduce__``), so that a process
@@ -34,6 +35,7 @@ from typing import Any
 __all__ = [
     "AssemblyError",
     "AssemblyModeWarning",
+    "ClosureWarning",
     "InvalidInputError",
     "LoopClosureError",
     "OutputError",
@@ -198,6 +200,17 @@ class OutputError(PControlError, OSError):
 
 class SingularityWarning(UserWarning):
     """Issued when a condition number exceeds the warning threshold (but not the error one)."""
+
+
+class ClosureWarning(UserWarning):
+    """A controller was given a state off the closure manifold (above its warn tolerance).
+
+    The closure residual max |H(q)| [m or rad], or the velocity's closure error max |A v|
+    relative to max(1, max |v|), exceeds the controller's ``closure.warn``; the law used
+    the state as measured (sensor noise does this). Above ``closure.error`` the controller
+    raises an :class:`InvalidInputError` instead (``closure_policy``: see
+    :class:`pcontrol.ClosureTolerance`).
+    """
 
 
 class AssemblyModeWarning(UserWarning):

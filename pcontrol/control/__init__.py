@@ -6,7 +6,10 @@ policy, motion law, force law, redistribution, :class:`ControlOutput`), the adap
 (29)), the computed-torque baseline (:class:`ComputedTorqueController`), the force law
 (:class:`ForceLaw`, the paper's (23)), the physical parameter geometry of the adaptation
 (:mod:`~pcontrol.control.parameter_geometry`, :class:`PhysicalGeometry`) and the exact
-closed-chain inverse dynamics redistributed onto the actuators (:func:`inverse_dynamics`).
+closed-chain inverse dynamics redistributed onto the actuators (:func:`inverse_dynamics`),
+the protocol a controller implements for the simulator (:class:`Controller`,
+:class:`ContinuousController`), open-loop torques (:class:`OpenLoop`) and the checks of a
+measured state against the loops (:class:`ClosureTolerance`).
 It may import the model and distribution layers and pcontrol's foundation modules, nothing
 above them (not the simulator).
 """
@@ -23,21 +26,30 @@ from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, Hybrid
 from .computed_torque import ComputedTorqueController
 from .force_law import ForceLaw
 from .inverse_dynamics import InverseDynamics, inverse_dynamics
+from .measurement import CLOSURE_POLICIES, ClosureTolerance
+from .open_loop import HOLD_RULES, OpenLoop
 from .parameter_geometry import PhysicalGeometry, PhysicalMetric
+from .protocol import ContinuousController, Controller
 
 __all__ = [
+    "CLOSURE_POLICIES",
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "HOLD_RULES",
     "PARAMETER_GEOMETRIES",
     "SINGULARITY_POLICIES",
     "AdaptiveHybridController",
+    "ClosureTolerance",
     "ComputedTorqueController",
+    "ContinuousController",
     "ControlEvaluation",
     "ControlOutput",
+    "Controller",
     "ForceLaw",
     "HybridControllerBase",
     "InverseDynamics",
     "Lyapunov",
+    "OpenLoop",
     "PhysicalGeometry",
     "PhysicalMetric",
     "default_parameter_bounds",

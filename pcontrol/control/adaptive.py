@@ -13,7 +13,7 @@ Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -22,11 +22,14 @@ import scipy.linalg
 from ..errors import InvalidInputError
 from ..kernels import compiled
 from ..kernels.control import ADAPTIVE, clip_box
-from ..model import Robot
+from ..model import Robot, SingularityThresholds
 from ..model.parameters import n_parameters, parameter_scales
 from ..trajectory import Trajectory
-from ..validation import as_matrix, as_spd, as_vector
+from ..validation import LARGEST, as_matrix, as_scalar, as_vector
 from .base import ControlOutput, HybridControllerBase
+from .force_law import ForceLaw
+from .measurement import ClosureTolerance
+from .options import as_gain
 from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 
 __all__ = [
@@ -127,21 +130,35 @@ class AdaptiveHybridController(HybridControllerBase):
             section 5). ``adaptation`` is then ``None`` (default) or a scalar factor on
             that Gamma^-1 (0: off).
         Q1, Q2: Right-hand sides of the Lyapunov equations (30), (31) for P1, P2 (default I).
-        period: Sampling period [s] (the adaptation is integrated with it).
-        distribution: ``"min_norm"``, ``"exact_bounded"`` or ``"qp"``, or a distributor
-            object (e.g. ``pcontrol.InPlaceOSQP()``: callable on a
+        period: Sampling period [s] (the adaptation is integrated with it), > 0.
+        distribution: ``"min_norm"``, ``"exact_bounded"`` (r <= 1) or ``"qp"``, or a
+            distributor object (e.g. ``pcontrol.InPlaceOSQP()``: callable on a
             :class:`~pcontrol.DistributionProblem`, with a ``name``).
         distribution_options: Passed to :func:`~pcontrol.make_distributor` with a name
-            (e.g. ``{"solver": "proxqp"}`` or ``{"in_place": True}``).
-        torque_weight: W (n_a, n_a) SPD in 1/2 tau_a^T W tau_a; default I.
+            (e.g. ``{"solver": "proxqp"}`` or ``{"in_place": True}``); unknown options are
+            refused, with the valid ones.
+        torque_weight: W (n_a, n_a) SPD in 1/2 tau_a^T W tau_a, a diagonal or a scalar;
+            default I.
         force_law: The force law; default :class:`ForceLaw` () (minimum-norm torques).
         singularity: Thresholds (default the robot's).
         singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``
             (:data:`SINGULARITY_POLICIES`).
+        closure: How far off the loops a measured (q, v) may be
+            (:class:`~pcontrol.ClosureTolerance`; default warn above 1e-6, an error above
+            1e-2 [m or rad]).
+        closure_policy: ``"warn"``, ``"raise"`` or ``"ignore"``
+            (:data:`~pcontrol.control.measurement.CLOSURE_POLICIES`).
         name: Name reported in results (default ``"adaptive_hybrid"``).
         jit: Take the fused (compiled) step (default: yes unless ``PCONTROL_NO_JIT=1``);
             False takes the plain-numpy reference path. Both give the same results to
             rounding.
+
+    Every gain, weight and estimate is checked (shapes, symmetric positive definite where
+    stated, finite, at most 1e150 in magnitude); the robot needs n_a >= m.
+
+    Raises:
+        InvalidInputError: An option of the wrong type, shape or value (the error names it).
+        SolverNotInstalledError: A QP solver that is not installed.
     """
 
     name = "adaptive_hybrid"
@@ -160,18 +177,41 @@ class AdaptiveHybridController(HybridControllerBase):
         parameter_geometry: str | PhysicalGeometry = "box",
         Q1: Any = None,
         Q2: Any = None,
-        **options: Any,
+        period: float = 0.01,
+        distribution: Any = "min_norm",
+        distribution_options: Mapping[str, Any] | None = None,
+        torque_weight: Any = None,
+        force_law: ForceLaw | None = None,
+        singularity: SingularityThresholds | None = None,
+        singularity_policy: str = "warn",
+        closure: ClosureTolerance | None = None,
+        closure_policy: str = "warn",
+        name: str | None = None,
+        jit: bool | None = None,
     ) -> None:
-        super().__init__(robot, trajectory, parameters, **options)
+        super().__init__(
+            robot,
+            trajectory,
+            parameters,
+            period=period,
+            distribution=distribution,
+            distribution_options=distribution_options,
+            torque_weight=torque_weight,
+            force_law=force_law,
+            singularity=singularity,
+            singularity_policy=singularity_policy,
+            closure=closure,
+            closure_policy=closure_policy,
+            name=name,
+            jit=jit,
+        )
         m, k, n_p = robot.m, robot.k, self._p0.size
         self._metric: PhysicalMetric | None = None
         geometry = _geometry(parameter_geometry, parameter_bounds, adaptation)
-        if adaptation is None and geometry is None:
-            adaptation = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
-        self.Lambda1 = as_spd(Lambda1, m, "Lambda1")
+        self.Lambda1 = as_gain(Lambda1, m, "Lambda1")
         if isinstance(K_d, str) and K_d == "auto":
             K_d = DEFAULT_DAMPING_RATE * robot.with_parameters(self._p0).state(robot.home).M_bar
-        self.K_d = as_spd(K_d, m, "K_d")
+        self.K_d = as_gain(K_d, m, "K_d")
         if geometry is not None:
             self._metric = geometry.build(
                 robot,
@@ -180,19 +220,19 @@ class AdaptiveHybridController(HybridControllerBase):
                 self.K_d,
                 1.0 if adaptation is None else float(adaptation),
             )
-            adaptation, parameter_bounds = self._metric.gamma_inv, None
-        adaptation = np.asarray(adaptation, dtype=float)
-        if adaptation.ndim <= 1:
-            diag = np.broadcast_to(adaptation, (n_p,)).astype(float)
-            as_spd(diag, n_p, "adaptation gain Gamma^-1", semi=True)
-            self._gamma_inv: np.ndarray = diag
+            self._gamma_inv: np.ndarray = self._metric.gamma_inv
+            parameter_bounds = None
+        elif adaptation is None:
+            self._gamma_inv = DEFAULT_ADAPTATION * parameter_scales(robot.model, self._p0) ** 2
         else:
-            self._gamma_inv = as_spd(adaptation, n_p, "adaptation gain Gamma^-1", semi=True)
+            self._gamma_inv = _adaptation_gain(adaptation, n_p)
         self.adapting = bool(np.any(self._gamma_inv))
         positive = self._gamma_inv > 0 if self._gamma_inv.ndim == 1 else None
         self._gamma_active = None if positive is None or positive.all() else positive
         self.Lambda2 = (
-            np.zeros((m, k)) if Lambda2 is None else as_matrix(Lambda2, (m, k), "Lambda2")
+            np.zeros((m, k))
+            if Lambda2 is None
+            else as_matrix(Lambda2, (m, k), "Lambda2", magnitude=LARGEST)
         )
         if isinstance(parameter_bounds, str):
             if parameter_bounds != "physical":
@@ -207,8 +247,29 @@ class AdaptiveHybridController(HybridControllerBase):
         if parameter_bounds is None:
             self._bounds = None
         else:
-            lo = as_vector(parameter_bounds[0], n_p, "parameter lower bounds", allow_inf=True)
-            hi = as_vector(parameter_bounds[1], n_p, "parameter upper bounds", allow_inf=True)
+            if not isinstance(parameter_bounds, (tuple, list)) or len(parameter_bounds) != 2:
+                raise InvalidInputError(
+                    "parameter_bounds must be 'physical' (the default), None or a pair "
+                    f"(lower, upper) of ({n_p},) arrays, got {type(parameter_bounds).__name__} "
+                    f"{parameter_bounds!r:.60}",
+                    name="parameter_bounds",
+                    expected=("physical", None, "(lower, upper)"),
+                    received=repr(parameter_bounds)[:60],
+                )
+            lo = as_vector(
+                parameter_bounds[0],
+                n_p,
+                "parameter_bounds (lower)",
+                allow_inf=True,
+                magnitude=LARGEST,
+            )
+            hi = as_vector(
+                parameter_bounds[1],
+                n_p,
+                "parameter_bounds (upper)",
+                allow_inf=True,
+                magnitude=LARGEST,
+            )
             if np.any(lo > hi):
                 raise InvalidInputError(
                     "parameter lower bounds above the upper ones at "
@@ -226,8 +287,8 @@ class AdaptiveHybridController(HybridControllerBase):
                     received=self._p0,
                 )
             self._bounds = (lo, hi)
-        Q1 = as_spd(np.eye(m) if Q1 is None else Q1, m, "Q1")
-        Q2 = as_spd(np.eye(k) if Q2 is None else Q2, k, "Q2")
+        Q1 = as_gain(np.eye(m) if Q1 is None else Q1, m, "Q1")
+        Q2 = as_gain(np.eye(k) if Q2 is None else Q2, k, "Q2")
         # (30): P1 Lambda1 + Lambda1^T P1 = Q1; (31): P2 A_f + A_f^T P2 = -Q2
         self.P1 = scipy.linalg.solve_continuous_lyapunov(self.Lambda1.T, Q1)
         self.P2 = scipy.linalg.solve_continuous_lyapunov(self.cfg.A_f.T, -Q2)
@@ -248,6 +309,14 @@ class AdaptiveHybridController(HybridControllerBase):
             else:
                 np.clip(x[:n_p], self._bounds[0], self._bounds[1], out=x[:n_p])
         return x
+
+    def _repr_items(self) -> list[tuple[str, str]]:
+        geometry = "box" if self._metric is None else "physical"
+        return [
+            *super()._repr_items(),
+            ("geometry", repr(geometry)),
+            ("adapting", str(self.adapting)),
+        ]
 
     def _fused_law(self) -> int | None:
         return ADAPTIVE if type(self)._motion is AdaptiveHybridController._motion else None
@@ -304,6 +373,29 @@ class AdaptiveHybridController(HybridControllerBase):
         return Lyapunov(kinetic, parameter, position, force, total, motion)
 
 
+def _adaptation_gain(adaptation: Any, n_p: int) -> np.ndarray:
+    """Gamma^-1 from a scalar, a diagonal (n_p,) or a matrix (n_p, n_p), checked."""
+    try:
+        ndim = np.ndim(adaptation)
+    except (TypeError, ValueError):  # ragged
+        ndim = -1
+    if ndim == 0 or isinstance(adaptation, (dict, str)):
+        value = as_scalar(adaptation, "adaptation", minimum=0.0, maximum=LARGEST)
+        return np.full(n_p, value)
+    if ndim == 1:
+        diag = as_vector(adaptation, n_p, "adaptation", magnitude=LARGEST)
+        if np.any(diag < 0):
+            raise InvalidInputError(
+                f"adaptation: a diagonal Gamma^-1 must be >= 0, negative at "
+                f"{np.flatnonzero(diag < 0).tolist()[:10]}",
+                name="adaptation",
+                expected=">= 0",
+                received=diag,
+            )
+        return diag
+    return as_gain(adaptation, n_p, "adaptation", semi=True)
+
+
 def _geometry(geometry: Any, bounds: Any, adaptation: Any) -> PhysicalGeometry | None:
     """The physical geometry's settings (None for the box), checked against the options."""
     if isinstance(geometry, str) and geometry == "box":
@@ -325,7 +417,12 @@ def _geometry(geometry: Any, bounds: Any, adaptation: Any) -> PhysicalGeometry |
             expected="left at its default with parameter_geometry='physical'",
             received=bounds,
         )
-    if adaptation is not None and not (np.ndim(adaptation) == 0 and float(adaptation) >= 0):
+    if adaptation is not None and not (
+        np.ndim(adaptation) == 0
+        and not isinstance(adaptation, (str, bool, dict, complex))
+        and isinstance(adaptation, (int, float, np.number))
+        and 0 <= float(adaptation) <= LARGEST
+    ):
         raise InvalidInputError(
             "with parameter_geometry='physical' the adaptation gain is None or a scalar "
             "factor >= 0 on the geometry's Gamma^-1 (its metric is the geometry's)",

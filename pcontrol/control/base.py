@@ -39,24 +39,30 @@ Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..distribution import (
-    DistributionProblem,
-    damped_distribution,
-    make_distributor,
-)
-from ..errors import InvalidInputError, PControlError, SingularityWarning
+from ..distribution import DistributionProblem, damped_distribution
+from ..errors import InvalidInputError, SingularityWarning
 from ..kernels import JIT_ENABLED
 from ..model import Conditioning, Robot, SingularityThresholds, State
 from ..model.parameters import n_parameters, physical_consistency
 from ..trajectory import ReferenceSample, Trajectory
-from ..validation import as_matrix, as_spd, as_vector
+from ..validation import LARGEST, as_choice, as_scalar, as_vector
 from .force_law import ForceLaw
+from .measurement import CLOSURE_POLICIES, ClosureTolerance, overflow_error, reference_sample
+from .options import (
+    as_gain,
+    as_period,
+    check_robot,
+    optional_flag,
+    optional_name,
+    resolve_distributor,
+    resolve_force_law,
+)
 from .output import ControlEvaluation, ControlOutput
 
 __all__ = [
@@ -81,27 +87,6 @@ thresholds (:class:`~pcontrol.SingularityThresholds`, default warn 1e3, error 1e
 """
 
 
-def _check_distributor(distributor: Any, options: dict | None) -> Any:
-    """A user's distributor object: callable on a DistributionProblem, with a name."""
-    if options:
-        raise InvalidInputError(
-            "distribution_options go with a distribution name, not a distributor object",
-            name="distribution_options",
-            expected=None,
-            received=options,
-        )
-    if not callable(distributor) or not isinstance(getattr(distributor, "name", None), str):
-        raise InvalidInputError(
-            "distribution must be a name ('min_norm', 'exact_bounded', 'qp') or an object "
-            "with a str attribute 'name' called with a DistributionProblem and returning a "
-            f"Distribution, got {distributor!r}",
-            name="distribution",
-            expected=("min_norm", "exact_bounded", "qp", "a distributor"),
-            received=distributor,
-        )
-    return distributor
-
-
 @dataclass
 class _Common:
     """Configuration shared by the controllers (internal)."""
@@ -116,11 +101,19 @@ class _Common:
     force_law: ForceLaw
     A_f: np.ndarray
     K_f: np.ndarray
+    closure: ClosureTolerance
+    closure_policy: str
     data: Any = field(repr=False, default=None)
 
 
 class HybridControllerBase:
-    """Shared machinery: state, internal states, force law, redistribution (internal)."""
+    """Shared machinery of the hybrid controllers: state, policies, force law, redistribution.
+
+    Not used directly: :class:`~pcontrol.AdaptiveHybridController` and
+    :class:`~pcontrol.ComputedTorqueController` are its laws (their constructors document
+    every option). It implements :class:`pcontrol.Controller` and
+    :class:`pcontrol.ContinuousController`.
+    """
 
     name = "hybrid"
 
@@ -132,16 +125,22 @@ class HybridControllerBase:
         *,
         period: float = 0.01,
         distribution: Any = "min_norm",
-        distribution_options: dict | None = None,
+        distribution_options: Mapping[str, Any] | None = None,
         torque_weight: Any = None,
         force_law: ForceLaw | None = None,
         singularity: SingularityThresholds | None = None,
         singularity_policy: str = "warn",
+        closure: ClosureTolerance | None = None,
+        closure_policy: str = "warn",
         name: str | None = None,
         jit: bool | None = None,
     ) -> None:
+        who = type(self).__name__
+        robot = check_robot(robot, who)
+        name = optional_name(name)
         if name is not None:
             self.name = name
+        jit = optional_flag(jit, "jit")
         if jit and not JIT_ENABLED:
             raise InvalidInputError(
                 "jit=True needs numba (a dependency of pcontrol) and PCONTROL_NO_JIT unset",
@@ -149,77 +148,59 @@ class HybridControllerBase:
                 expected="numba available",
                 received=jit,
             )
-        self.jit = JIT_ENABLED if jit is None else bool(jit)
-        if singularity_policy not in SINGULARITY_POLICIES:
+        self.jit = JIT_ENABLED if jit is None else jit
+        self.singularity_policy = as_choice(
+            singularity_policy, "singularity_policy", SINGULARITY_POLICIES
+        )
+        if singularity is not None and not isinstance(singularity, SingularityThresholds):
             raise InvalidInputError(
-                f"unknown singularity policy {singularity_policy!r}; valid: "
-                f"{', '.join(SINGULARITY_POLICIES)}",
-                name="singularity_policy",
-                expected=SINGULARITY_POLICIES,
-                received=singularity_policy,
+                "singularity must be a pcontrol.SingularityThresholds (or None: the robot's), "
+                f"got {type(singularity).__name__}",
+                name="singularity",
+                expected="SingularityThresholds or None",
+                received=repr(singularity)[:60],
             )
-        self.singularity_policy = singularity_policy
-        if not isinstance(robot, Robot):
+        if closure is not None and not isinstance(closure, ClosureTolerance):
             raise InvalidInputError(
-                f"robot must be a pcontrol.Robot, got {type(robot).__name__}",
-                name="robot",
-                expected="Robot",
-                received=type(robot).__name__,
+                "closure must be a pcontrol.ClosureTolerance (or None: warn above 1e-6, an "
+                f"error above 1e-2), got {type(closure).__name__}",
+                name="closure",
+                expected="ClosureTolerance or None",
+                received=repr(closure)[:60],
             )
-        period = float(period)
-        if not (np.isfinite(period) and period > 0):
-            raise InvalidInputError(
-                f"the sampling period must be a finite number > 0 [s], got {period}",
-                name="period",
-                expected="> 0",
-                received=period,
-            )
+        closure_policy = as_choice(closure_policy, "closure_policy", CLOSURE_POLICIES)
+        period = as_period(period)
         size = getattr(trajectory, "size", None)
         if not callable(trajectory) or size != robot.m:
             raise InvalidInputError(
                 f"the reference must be a trajectory of the {robot.m} independent coordinates "
-                f"{robot.independent_joints}, got {trajectory!r} of size {size}",
+                f"{robot.independent_joints} (a callable t -> ReferenceSample with size "
+                f"{robot.m}), got {type(trajectory).__name__} of size {size}",
                 name="trajectory",
                 expected=robot.m,
                 received=size,
             )
         k = robot.k
-        force_law = ForceLaw() if force_law is None else force_law
-        A_f = as_matrix(force_law.A_f, (k, k), "A_f")
-        eig = np.linalg.eigvals(A_f)
-        if np.any(eig.real >= 0):
-            raise InvalidInputError(
-                f"A_f must be Hurwitz (every eigenvalue with negative real part); its "
-                f"eigenvalues are {np.array2string(eig, precision=3)}",
-                name="A_f",
-                expected="Hurwitz",
-                received=eig,
-            )
-        if not (np.isfinite(force_law.weight) and force_law.weight >= 0):
-            raise InvalidInputError(
-                f"the force weight must be >= 0, got {force_law.weight}",
-                name="weight",
-                expected=">= 0",
-                received=force_law.weight,
-            )
+        force_law, A_f, K_f = resolve_force_law(force_law, k)
+        distribution_name, distributor = resolve_distributor(
+            distribution, distribution_options, robot
+        )
         self.cfg = _Common(
             robot=robot,
             trajectory=trajectory,
             period=period,
             thresholds=singularity or robot.singularity,
-            distribution_name=distribution if isinstance(distribution, str) else distribution.name,
-            distributor=(
-                make_distributor(distribution, **(distribution_options or {}))
-                if isinstance(distribution, str)
-                else _check_distributor(distribution, distribution_options)
-            ),
-            W=None if torque_weight is None else as_spd(torque_weight, robot.n_a, "torque_weight"),
+            distribution_name=distribution_name,
+            distributor=distributor,
+            W=None if torque_weight is None else as_gain(torque_weight, robot.n_a, "torque_weight"),
             force_law=force_law,
             A_f=A_f,
-            K_f=as_matrix(force_law.gain, (k, k), "force gain K_f"),
+            K_f=K_f,
+            closure=closure or ClosureTolerance(),
+            closure_policy=closure_policy,
             data=robot.model.createData(),
         )
-        self._p0 = as_vector(parameters, n_parameters(robot.model), "parameters")
+        self._p0 = as_vector(parameters, n_parameters(robot.model), "parameters", magnitude=LARGEST)
         problems = physical_consistency(robot.model, self._p0)
         if problems:
             raise InvalidInputError(
@@ -230,7 +211,24 @@ class HybridControllerBase:
             )
         self._x0 = np.concatenate([self._p0, np.zeros(k)])
         self._x = self._x0.copy()
+        self._closure_warned = False
         self._fused: Any = None  # the compiled step, built at the first step
+
+    def __repr__(self) -> str:
+        items = ", ".join(f"{k}={v}" for k, v in self._repr_items())
+        return f"{type(self).__name__}({items})"
+
+    def _repr_items(self) -> list[tuple[str, str]]:
+        """(name, text) pairs of the repr (subclasses add theirs)."""
+        robot = self.cfg.robot
+        return [
+            ("robot", repr(robot.name)),
+            ("name", repr(self.name)),
+            ("period", f"{self.cfg.period:g}"),
+            ("distribution", repr(self.cfg.distribution_name)),
+            ("n_p", str(self._p0.size)),
+            ("jit", str(self.jit)),
+        ]
 
     # ------------------------------------------------------------------ internal state
     @property
@@ -249,13 +247,28 @@ class HybridControllerBase:
         return self.cfg.distribution_name
 
     @property
+    def trajectory(self) -> Trajectory:
+        """The reference of the independent coordinates (a simulation starts on it)."""
+        return self.cfg.trajectory
+
+    @property
+    def closure(self) -> ClosureTolerance:
+        """How far off the loops a measured state may be (with :attr:`closure_policy`)."""
+        return self.cfg.closure
+
+    @property
+    def closure_policy(self) -> str:
+        """What a state off the loops does: ``"warn"``, ``"raise"`` or ``"ignore"``."""
+        return self.cfg.closure_policy
+
+    @property
     def internal_state(self) -> np.ndarray:
         """Copy of the internal state [p_hat (n_p,), e_f (k,)]."""
         return self._x.copy()
 
     @internal_state.setter
     def internal_state(self, x: np.ndarray) -> None:
-        self._x = self.project(as_vector(x, self._x.size, "internal state"))
+        self._x = self.project(as_vector(x, self._x.size, "internal_state", magnitude=LARGEST))
 
     @property
     def parameters(self) -> np.ndarray:
@@ -263,8 +276,12 @@ class HybridControllerBase:
         return self._x[: self._p0.size].copy()
 
     def reset(self) -> None:
-        """Back to the initial estimates and a zero force filter; clears warm starts."""
+        """Back to the initial estimates and a zero force filter; clears warm starts.
+
+        A new run: a state off the loops is reported again (see :attr:`closure_policy`).
+        """
         self._x = self._x0.copy()
+        self._closure_warned = False
         if hasattr(self.cfg.distributor, "reset"):
             self.cfg.distributor.reset()
 
@@ -282,6 +299,12 @@ class HybridControllerBase:
     ) -> ControlOutput:
         """One sampled control step: torques now, internal states advanced by one period.
 
+        The measurement is checked: t a real number, q, v and the force of their shapes,
+        finite and at most 1e150 in magnitude, (q, v) on the loops as the closure policy
+        says (:attr:`closure`, :attr:`closure_policy`). The law's results are checked too:
+        when they overflow (a measurement far beyond any physical value) the step raises
+        and the internal state is left as it was; torques are never NaN.
+
         Args:
             t: Time [s] (selects the reference sample).
             q: Measured configuration (nq,).
@@ -292,6 +315,11 @@ class HybridControllerBase:
 
         Returns:
             The actuator torques and the step's diagnostics.
+
+        Raises:
+            InvalidInputError: A measurement of the wrong type, shape or size, off the
+                loops beyond the tolerance, or one at which the law overflows.
+            SingularConfigurationError: At a singularity (see ``singularity_policy``).
         """
         if self.jit:
             fused = self._fused
@@ -301,10 +329,52 @@ class HybridControllerBase:
                 out = fused.step(t, q, v, force)
                 if out is not None:
                     return out
+        t, q, v, force = self._measurement(t, q, v, force)
         state = self.cfg.robot.state(q, v, data=self.cfg.data)
-        evaluation = self.evaluate(t, state, force, self._x)
-        self._x = self.project(self._x + self.cfg.period * evaluation.x_dot)
+        self._check_closure(
+            t,
+            float(np.abs(state.residual).max(initial=0.0)),
+            float(np.abs(state.velocity_residual).max(initial=0.0)),
+            float(np.abs(v).max(initial=0.0)),
+        )
+        evaluation = self._evaluate(t, state, force, self._x)
+        x_next = self._x + self.cfg.period * evaluation.x_dot
+        if not np.all(np.abs(x_next) <= LARGEST):
+            raise self._overflow(q, v, force)
+        self._x = self.project(x_next)
         return evaluation.output
+
+    def _measurement(self, t, q, v, force):
+        """The step's inputs checked (the reference path's boundary)."""
+        robot = self.cfg.robot
+        t = as_scalar(t, "t", minimum=-LARGEST, maximum=LARGEST)
+        q = as_vector(q, robot.nq, "q", magnitude=LARGEST)
+        v = as_vector(v, robot.n, "v", magnitude=LARGEST)
+        if force is not None:
+            force = as_vector(force, robot.k, "force", magnitude=LARGEST)
+        return t, q, v, force
+
+    def _check_closure(self, t: float, residual: float, velocity: float, speed: float) -> None:
+        """Apply the closure policy to a measured state's closure errors (both paths)."""
+        cfg = self.cfg
+        if cfg.closure_policy == "ignore":
+            return
+        tol = cfg.closure
+        if residual <= tol.warn and velocity <= tol.warn * max(1.0, speed):
+            return
+        self._closure_warned = tol.check(
+            cfg.closure_policy,
+            residual,
+            velocity,
+            speed,
+            f"controller {self.name!r}",
+            t,
+            self._closure_warned,
+        )
+
+    def _overflow(self, q, v, force) -> InvalidInputError:
+        """The error of a step whose law overflowed (the internal state is kept)."""
+        return overflow_error(f"controller {self.name!r}", q, v, force)
 
     def evaluate_compiled(
         self, t: float, q: np.ndarray, v: np.ndarray, force: np.ndarray | None, x: np.ndarray
@@ -323,7 +393,7 @@ class HybridControllerBase:
             return None
         x = np.ascontiguousarray(x, dtype=float)
         if x.shape != self._x.shape:
-            x = as_vector(x, self._x.size, "internal state")  # raises
+            x = as_vector(x, self._x.size, "x")  # raises
         return fused.step(t, q, v, force, x)
 
     def _fused_law(self) -> int | None:
@@ -339,19 +409,49 @@ class HybridControllerBase:
 
         return FusedStep(self, law)
 
-    def _output(
-        self, tau, u, gamma, status, residual, ref, e_m, r, e_f, p_hat, conditioning
-    ) -> ControlOutput:
-        """A :class:`ControlOutput` from the fused step's arrays (internal)."""
-        return ControlOutput(tau, u, gamma, status, residual, ref, e_m, r, e_f, p_hat, conditioning)
-
     def evaluate(
         self, t: float, state: State, force: np.ndarray | None, x: np.ndarray
     ) -> ControlEvaluation:
         """The control law at a state, for given internal states (no side effect).
 
-        Used by :meth:`step` and by continuous-time simulation.
+        Used by continuous-time simulation (:meth:`step` is this law plus one Euler step
+        of the internal state).
+
+        Args:
+            t: Time [s].
+            state: A state of the controller's robot (``robot.state(q, v)``).
+            force: Measured closure forces (k,) [N], or None (no force sensor).
+            x: The internal state (n_p + k,) (:attr:`internal_state`).
+
+        Returns:
+            The output and the internal state's derivative.
+
+        Raises:
+            InvalidInputError: Inputs of the wrong type, shape or size, non-finite; a law
+                that overflows there.
         """
+        robot = self.cfg.robot
+        t = as_scalar(t, "t", minimum=-LARGEST, maximum=LARGEST)
+        if not isinstance(state, State) or state.robot.joint_names != robot.joint_names:
+            raise InvalidInputError(
+                f"state must be a pcontrol.State of the controller's robot {robot.name!r} "
+                f"(robot.state(q, v)), got {type(state).__name__}",
+                name="state",
+                expected="State",
+                received=type(state).__name__,
+            )
+        if force is not None:
+            force = as_vector(force, robot.k, "force", magnitude=LARGEST)
+        x = as_vector(x, self._x.size, "x", magnitude=LARGEST)
+        evaluation = self._evaluate(t, state, force, x)
+        if not np.all(np.abs(evaluation.x_dot) <= LARGEST):
+            raise self._overflow(state.q, state.v, force)
+        return evaluation
+
+    def _evaluate(
+        self, t: float, state: State, force: np.ndarray | None, x: np.ndarray
+    ) -> ControlEvaluation:
+        """:meth:`evaluate` without its input checks (the step's and the simulator's)."""
         cfg = self.cfg
         robot = cfg.robot
         state, conditioning, damp_actuation = self._singularity(state)
@@ -362,10 +462,11 @@ class HybridControllerBase:
         if force is None:
             e_f_dot = np.zeros(robot.k)
         else:
-            lam = as_vector(force, robot.k, "measured constraint force")
             basis = state.commandable_forces
-            e_f_dot = cfg.A_f @ e_f + basis @ (basis.T @ (lam - lam_d))
+            e_f_dot = cfg.A_f @ e_f + basis @ (basis.T @ (force - lam_d))
         u, a_ref, p_dot, e_m, r = self._motion(state, ref, p_hat, e_f, e_f_dot)
+        if not (np.all(np.abs(u) <= LARGEST) and np.all(np.abs(p_dot) <= LARGEST)):
+            raise self._overflow(state.q, state.v, force)
         if damp_actuation:
             sv = state.J_a_svd[1]
             result = damped_distribution(
@@ -380,9 +481,13 @@ class HybridControllerBase:
             problem = self._problem(state, u, a_ref, p_hat, e_f, lam_d)
             result = cfg.distributor(problem)
         tau = result.tau_a
-        if not np.all(np.isfinite(tau)):  # pragma: no cover - guarded by distribution
-            raise PControlError(
-                "non-finite actuator torques: refusing to output them", tau_a=tau, u=u
+        if not np.all(np.isfinite(tau)):  # the distributors guarantee it; a user's may not
+            raise InvalidInputError(
+                f"the distributor {cfg.distribution_name!r} returned non-finite torques "
+                f"{tau}: refusing to output them",
+                name="distribution",
+                expected="finite torques",
+                received=tau,
             )
         out = ControlOutput(
             tau_a=tau,
@@ -475,25 +580,4 @@ class HybridControllerBase:
 
     def _reference(self, t: float) -> ReferenceSample:
         """The reference at t, checked: shapes (m,) and finite values."""
-        m = self.cfg.robot.m
-        ref = self.cfg.trajectory(t)
-        parts = [np.asarray(x, dtype=float) for x in ref]
-        if len(parts) != 3 or any(p.shape != (m,) for p in parts):
-            raise InvalidInputError(
-                f"the reference must give position, velocity and acceleration of shape ({m},), "
-                f"got {[p.shape for p in parts]}",
-                name="reference",
-                expected=(m,),
-                received=[p.shape for p in parts],
-            )
-        if not np.isfinite(np.concatenate(parts)).all():
-            names = ("position", "velocity", "acceleration")
-            bad = [n for n, p in zip(names, parts, strict=True) if not np.isfinite(p).all()]
-            raise InvalidInputError(
-                f"the reference {', '.join(bad)} at t = {t} contains NaN or inf",
-                name=f"reference {bad[0]}",
-                expected="finite values",
-                received=parts,
-                t=t,
-            )
-        return ReferenceSample(*parts)
+        return reference_sample(self.cfg.trajectory, t, self.cfg.robot.m)

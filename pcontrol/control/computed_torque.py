@@ -6,16 +6,18 @@ Imports: numpy, :mod:`pcontrol.model`, :mod:`pcontrol.trajectory`,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..kernels.control import COMPUTED_TORQUE
-from ..model import Robot
+from ..model import Robot, SingularityThresholds
 from ..trajectory import Trajectory
-from ..validation import as_spd
 from .base import HybridControllerBase
+from .force_law import ForceLaw
+from .measurement import ClosureTolerance
+from .options import as_gain
 
 __all__ = ["ComputedTorqueController"]
 
@@ -36,7 +38,24 @@ class ComputedTorqueController(HybridControllerBase):
         K_p: Stiffness (m, m) SPD [1/s^2]; default 400 (with K_v = 40: critically damped at
             20 rad/s, the bandwidth of the adaptive law's default Lambda1).
         K_v: Damping (m, m) SPD [1/s]; default 40.
-        **options: As for :class:`AdaptiveHybridController` (period, distribution...).
+        period: Sampling period [s], > 0.
+        distribution: ``"min_norm"``, ``"exact_bounded"`` (r <= 1), ``"qp"``, or a
+            distributor object.
+        distribution_options: Options of a named distributor (unknown ones refused).
+        torque_weight: W (n_a, n_a) SPD, a diagonal or a scalar; default I.
+        force_law: The force law; default :class:`~pcontrol.ForceLaw` ().
+        singularity: Thresholds (default the robot's).
+        singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``.
+        closure: How far off the loops a measured (q, v) may be
+            (:class:`~pcontrol.ClosureTolerance`).
+        closure_policy: ``"warn"``, ``"raise"`` or ``"ignore"``.
+        name: Name reported in results (default ``"computed_torque"``).
+        jit: Take the fused (compiled) step (default: yes unless ``PCONTROL_NO_JIT=1``).
+
+    The options mean what they mean for :class:`~pcontrol.AdaptiveHybridController`.
+
+    Raises:
+        InvalidInputError: An option of the wrong type, shape or value (the error names it).
     """
 
     name = "computed_torque"
@@ -49,11 +68,36 @@ class ComputedTorqueController(HybridControllerBase):
         *,
         K_p: Any = 400.0,
         K_v: Any = 40.0,
-        **options: Any,
+        period: float = 0.01,
+        distribution: Any = "min_norm",
+        distribution_options: Mapping[str, Any] | None = None,
+        torque_weight: Any = None,
+        force_law: ForceLaw | None = None,
+        singularity: SingularityThresholds | None = None,
+        singularity_policy: str = "warn",
+        closure: ClosureTolerance | None = None,
+        closure_policy: str = "warn",
+        name: str | None = None,
+        jit: bool | None = None,
     ) -> None:
-        super().__init__(robot, trajectory, parameters, **options)
-        self.K_p = as_spd(K_p, robot.m, "K_p")
-        self.K_v = as_spd(K_v, robot.m, "K_v")
+        super().__init__(
+            robot,
+            trajectory,
+            parameters,
+            period=period,
+            distribution=distribution,
+            distribution_options=distribution_options,
+            torque_weight=torque_weight,
+            force_law=force_law,
+            singularity=singularity,
+            singularity_policy=singularity_policy,
+            closure=closure,
+            closure_policy=closure_policy,
+            name=name,
+            jit=jit,
+        )
+        self.K_p = as_gain(K_p, robot.m, "K_p")
+        self.K_v = as_gain(K_v, robot.m, "K_v")
 
     def _fused_law(self) -> int | None:
         return COMPUTED_TORQUE if type(self)._motion is ComputedTorqueController._motion else None

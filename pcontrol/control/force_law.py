@@ -10,12 +10,13 @@ from typing import Any
 
 import numpy as np
 
-from ..validation import as_vector
+from ..errors import InvalidInputError
+from ..validation import LARGEST, as_scalar, as_vector
 
 __all__ = ["ForceLaw"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ForceLaw:
     r"""The force part of the hybrid law (the paper's (23), realised through gamma).
 
@@ -34,10 +35,19 @@ class ForceLaw:
     paper's section 4: minimum-norm torques, the force error only logged.
 
     Attributes:
-        desired: lambda_d [N]: None (zero), a (k,) array, or a function of time [s].
-        A_f: Filter matrix (k, k) or scalar [1/s], Hurwitz; default -5.
-        gain: K_f (k, k) or scalar [1/s]; default 0 (feed-forward only).
+        desired: lambda_d [N]: None (zero), a (k,) array, or a function of time [s]
+            returning one.
+        A_f: Filter matrix (k, k), its diagonal (k,) or a scalar [1/s], Hurwitz; default
+            -5.
+        gain: K_f (k, k), its diagonal (k,) or a scalar [1/s]; default 0 (feed-forward
+            only).
         weight: rho >= 0 [m^2]: weight of the force error against the torque norm.
+
+    Every value is checked here (real, finite, at most 1e150 in magnitude); the shapes
+    against the robot's k closure rows by the controller.
+
+    Raises:
+        InvalidInputError: A value that is not real, finite, or a weight < 0.
     """
 
     desired: Any = None
@@ -45,9 +55,56 @@ class ForceLaw:
     gain: Any = 0.0
     weight: float = 0.0
 
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "weight", as_scalar(self.weight, "weight", minimum=0.0, maximum=LARGEST)
+        )
+        for name in ("A_f", "gain"):
+            object.__setattr__(self, name, _real(getattr(self, name), name))
+        if self.desired is not None and not callable(self.desired):
+            object.__setattr__(self, "desired", _real(self.desired, "desired"))
+
+    def check_desired(self, k: int) -> None:
+        """Check a constant lambda_d against k closure rows (a function: at each call).
+
+        Raises:
+            InvalidInputError: Not of shape (k,).
+        """
+        if self.desired is not None and not callable(self.desired):
+            as_vector(self.desired, k, "desired")
+
     def desired_at(self, t: float, k: int) -> np.ndarray:
-        """lambda_d(t) (k,) [N]."""
+        """lambda_d(t) (k,) [N].
+
+        Raises:
+            InvalidInputError: A value (of the function) not of shape (k,), not finite, or
+                beyond 1e150 in magnitude.
+        """
         if self.desired is None:
             return np.zeros(k)
         value = self.desired(t) if callable(self.desired) else self.desired
-        return as_vector(value, k, "desired constraint force")
+        return as_vector(value, k, "desired", magnitude=LARGEST)
+
+
+def _real(value: Any, name: str) -> Any:
+    """A real scalar (float) or array (read-only copy): finite, at most LARGEST."""
+    if np.ndim(value) == 0 and not isinstance(value, (list, tuple, dict)):
+        return as_scalar(value, name, minimum=-LARGEST, maximum=LARGEST)
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.ndim not in (1, 2):
+        raise InvalidInputError(
+            f"{name} must be a real number, a vector or a matrix, got {type(value).__name__}",
+            name=name,
+            expected="a real scalar, vector or matrix",
+            received=repr(value)[:60],
+        )
+    size = arr.shape[0]
+    if arr.ndim == 1:
+        arr = as_vector(value, size, name, magnitude=LARGEST)
+    else:
+        arr = as_vector(arr.reshape(-1), arr.size, name, magnitude=LARGEST).reshape(arr.shape)
+    arr.setflags(write=False)
+    return arr

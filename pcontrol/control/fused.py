@@ -3,9 +3,11 @@ r"""The fused control step: the same law as ``HybridControllerBase.evaluate``, c
 A :class:`FusedStep` belongs to one controller and owns every buffer its step needs
 (:class:`~pcontrol.kernels.control.Step` record). One step, top to bottom:
 
-1. the public boundary: t, q, v, the force and the reference sample are checked to be
-   float arrays of the right shapes here, and finite in the first kernel (when they are
-   not, the reference path's validation runs and raises its error);
+1. the public boundary: t is checked here, q, v, the force and the reference sample to be
+   float arrays of the right shapes, and finite and at most 1e150 in magnitude in the
+   first kernel (when they are not, the reference path's validation runs and raises its
+   error); the kernel measures the closure errors of (q, v), which the controller's
+   closure policy judges when they exceed its tolerance;
 2. ``pin.computeJointJacobiansTimeVariation`` at (q, v), then
    :func:`~pcontrol.kernels.control.prepare`: kinematics, conditioning, force filter,
    the motion law up to the regressor;
@@ -13,7 +15,8 @@ A :class:`FusedStep` belongs to one controller and owns every buffer its step ne
    the step to the reference path above ``warn``);
 4. one or two ``pin.computeJointTorqueRegressor`` (and one more for the force term),
    then :func:`~pcontrol.kernels.control.finish`: u, the adaptation, the closed-form
-   redistribution or the in-place QP's arrays, the next internal state;
+   redistribution or the in-place QP's arrays, the next internal state (when u or the
+   next state overflow, the step raises and changes nothing);
 5. the QP (OSQP updated in place) or any other distributor, and the fallbacks, through the
    reference code of :mod:`pcontrol.distribution`;
 6. the controller's :meth:`~HybridControllerBase.project` on the next internal state.
@@ -43,14 +46,14 @@ from ..distribution import (
 )
 from ..distribution.fallback import infeasible
 from ..distribution.problem import _check_rank
-from ..errors import SingularConfigurationError
+from ..errors import InvalidInputError, SingularConfigurationError
 from ..kernels import compiled as kc_compiled
 from ..kernels import control as kc
 from ..model import Conditioning, SingularityThresholds
 from ..model.fused import FusedKinematics
 from ..model.state import reduced_inertia
 from ..trajectory import ReferenceSample, Sinusoid
-from ..validation import as_vector
+from ..validation import LARGEST, as_scalar, as_vector
 from .output import ControlOutput
 
 if TYPE_CHECKING:
@@ -115,7 +118,7 @@ class FusedStep:
         rows, cols = np.triu_indices(n_a)
         order = np.lexsort((rows, cols))
         f = np.zeros
-        self.cond = f(2)
+        self.cond = f(5)  # cond(A_d), cond(J_a), max |H(q)|, max |A v|, max |v|
         self.J_a, self.u, self.La, self.Ah = f((n_a, m)), f(m), f((k, n_a)), f(k)
         self.N, self.tau_p = f((n_a, r)), f(n_a)
         self.qdd_ref, self.acc, self.x1, self.x2, self.a_half = f(n), f(n), f(n), f(n), f(n)
@@ -250,6 +253,11 @@ class FusedStep:
         )
         thresholds = cfg.thresholds
         self._warn = float(thresholds.warn)
+        # the closure policy: the kernel's measures are compared here (cheap), the policy
+        # applied by the controller when a state is off the loops
+        self._closure_warn = (
+            math.inf if controller.closure_policy == "ignore" else float(controller.closure.warn)
+        )
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
 
     # ------------------------------------------------------------------ the step
@@ -265,19 +273,18 @@ class FusedStep:
         # sizes, layouts and finite values in the kernel; anything else is converted
         # (or rejected) by the reference path's validation
         if not (q.__class__ is _NDARRAY and q.dtype is _F64 and q.shape == self._q_shape):
-            q = as_vector(q, self.robot.nq, "q")
+            q = as_vector(q, self.robot.nq, "q", magnitude=LARGEST)
         if not (v.__class__ is _NDARRAY and v.dtype is _F64 and v.shape == self._v_shape):
-            v = as_vector(v, self.robot.n, "v")
+            v = as_vector(v, self.robot.n, "v", magnitude=LARGEST)
         if force is None:
             force_arr = self._no_force
         elif force.__class__ is _NDARRAY and force.dtype is _F64:
             force_arr = force
         else:
-            force_arr = as_vector(force, self.robot.k, "measured constraint force")
+            force_arr = as_vector(force, self.robot.k, "force", magnitude=LARGEST)
+        if t.__class__ is not float or not math.isfinite(t):
+            t = as_scalar(t, "t", minimum=-LARGEST, maximum=LARGEST)
         if self.sinusoid:
-            t = float(t)
-            if not math.isfinite(t):
-                cfg.trajectory(t)  # raises its error
             ref = None
             position = velocity = acceleration = self._no_force
         else:
@@ -309,6 +316,11 @@ class FusedStep:
             return self._invalid(
                 flags, t, q, v, force_arr, ref, (position, velocity, acceleration), x_given
             )
+        cond = self.cond
+        if not (
+            cond[2] <= self._closure_warn and cond[3] <= self._closure_warn * max(1.0, cond[4])
+        ):
+            ctrl._check_closure(t, float(cond[2]), float(cond[3]), float(cond[4]))
         conditioning = self._policy()
         if conditioning is False:
             return None  # damped near a singularity: the reference path
@@ -326,6 +338,8 @@ class FusedStep:
         x_next = np.empty(self._x_size)
         out = np.empty(self._size)
         status = self._finish(rec, Y1, Y2, Y3, x, lam_d, x_next, out)
+        if status == kc.OVERFLOW:
+            raise ctrl._overflow(q, v, force_arr if force_arr.size else None)
         if status <= kc.SATURATED:
             status_value, residual = _STATUSES[status], float(self.residual[0])
         else:
@@ -397,20 +411,20 @@ class FusedStep:
             elif which == 1:
                 v = np.ascontiguousarray(v)
             elif which == 5:
-                force = np.ascontiguousarray(as_vector(force, robot.k, "measured constraint force"))
+                force = np.ascontiguousarray(as_vector(force, robot.k, "force"))
             else:
                 ref = ReferenceSample(*(np.ascontiguousarray(p) for p in ctrl._reference(t)))
                 sample = ref
             return self._step(t, q, v, force, ref, *sample, x_given)
         which = flags - kc.NONFINITE
         if which == 0:
-            as_vector(q, robot.nq, "q")
+            as_vector(q, robot.nq, "q", magnitude=LARGEST)
         elif which == 1:
-            as_vector(v, robot.n, "v")
+            as_vector(v, robot.n, "v", magnitude=LARGEST)
         elif which in (2, 3, 4):
             ctrl._reference(t)
         else:
-            as_vector(force, robot.k, "measured constraint force")
+            as_vector(force, robot.k, "force", magnitude=LARGEST)
         raise AssertionError("unreachable: a flagged input passed validation")  # pragma: no cover
 
     # ------------------------------------------------------------------ redistribution
@@ -466,6 +480,14 @@ class FusedStep:
             result = infeasible(self.problem(q, p_hat), distributor.name, None)
         else:
             result = distributor(self.problem(q, p_hat))
+        if not np.all(np.isfinite(result.tau_a)):  # a user's distributor
+            raise InvalidInputError(
+                f"the distributor {distributor.name!r} returned non-finite torques "
+                f"{result.tau_a}: refusing to output them",
+                name="distribution",
+                expected="finite torques",
+                received=result.tau_a,
+            )
         s = self._slices
         out[s[0]] = result.tau_a
         out[s[2]] = result.gamma

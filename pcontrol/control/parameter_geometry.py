@@ -68,7 +68,7 @@ and the proof of the box law unchanged (a non-expansive projection), and by taki
 natural metric at the initial estimate as :math:`\Gamma` it keeps what makes the natural
 law well scaled. ``docs/formulation.md``, section 5, states it with the equations.
 
-Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.model`.
+Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`, :mod:`pcontrol.model`.
 """
 
 from __future__ import annotations
@@ -81,6 +81,7 @@ import scipy.linalg
 
 from ..errors import InvalidInputError, PControlError
 from ..model.inertia import dynamic_parameters, natural_metric, pseudo_inertia
+from ..validation import LARGEST, as_scalar
 
 if TYPE_CHECKING:
     from ..model import Robot
@@ -125,20 +126,20 @@ class PhysicalGeometry:
     margin: float = DEFAULT_MARGIN
 
     def __post_init__(self) -> None:
-        if self.frequency is not None and not (np.isfinite(self.frequency) and self.frequency > 0):
-            raise InvalidInputError(
-                f"the adaptation frequency must be > 0 [rad/s], got {self.frequency}",
-                name="frequency",
-                expected="> 0",
-                received=self.frequency,
+        if self.frequency is not None:
+            frequency = as_scalar(
+                self.frequency, "frequency", minimum=0.0, strict=True, maximum=LARGEST
             )
-        if not 0.0 <= self.margin < 1.0:
+            object.__setattr__(self, "frequency", frequency)
+        margin = as_scalar(self.margin, "margin", minimum=0.0)
+        if not margin < 1.0:
             raise InvalidInputError(
-                f"the margin must be in [0, 1), got {self.margin}",
+                f"the margin must be in [0, 1), got {margin}",
                 name="margin",
                 expected="[0, 1)",
-                received=self.margin,
+                received=margin,
             )
+        object.__setattr__(self, "margin", margin)
 
     def build(
         self,

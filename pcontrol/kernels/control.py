@@ -61,6 +61,7 @@ from .step import (
     NONFINITE,
     ONE_CALL,
     OTHER,
+    OVERFLOW,
     QP_IN_PLACE,
     RANK_J_A,
     SINGULAR_A_D,
@@ -86,6 +87,7 @@ __all__ = [  # the step's kernels, and (from .step) its record and codes
     "OK",
     "ONE_CALL",
     "OTHER",
+    "OVERFLOW",
     "QP_IN_PLACE",
     "RANK_J_A",
     "SATURATED",
@@ -101,10 +103,14 @@ __all__ = [  # the step's kernels, and (from .step) its record and codes
 ]
 
 
+LARGEST = 1e150  # pcontrol.validation.LARGEST: inputs and results beyond it are refused
+
+
 @jit
-def _finite(x: np.ndarray) -> bool:
+def _usable(x: np.ndarray) -> bool:
+    """Every entry finite and at most LARGEST in magnitude (NaN fails the comparison)."""
     for i in range(x.shape[0]):  # noqa: SIM110 - a plain loop compiles to the tightest code
-        if not math.isfinite(x[i]):
+        if not abs(x[i]) <= LARGEST:
             return False
     return True
 
@@ -156,8 +162,9 @@ def prepare(
 
     Returns:
         0, or flags: LAYOUT + index of an input of the wrong size or layout, NONFINITE +
-        index of a non-finite one (q, v, position, velocity, acceleration, force),
-        SINGULAR_A_D, RANK_J_A, ONE_CALL.
+        index of one not finite or beyond LARGEST (q, v, position, velocity,
+        acceleration, force), SINGULAR_A_D, RANK_J_A, ONE_CALL. ``cond`` holds cond(A_d),
+        cond(J_a), max |H(q)|, max |A v| and max |v|.
     """
     kin = st.kin
     m = kin.J.shape[1]
@@ -186,22 +193,37 @@ def prepare(
         return LAYOUT + 4
     if not (_contiguous(force, k) or force.shape[0] == 0):
         return LAYOUT + 5
-    if not _finite(q):
+    if not _usable(q):
         return NONFINITE
-    if not _finite(v):
+    if not _usable(v):
         return NONFINITE + 1
-    if not _finite(position):
+    if not _usable(position):
         return NONFINITE + 2
-    if not _finite(velocity):
+    if not _usable(velocity):
         return NONFINITE + 3
-    if not _finite(acceleration):
+    if not _usable(acceleration):
         return NONFINITE + 4
-    if not _finite(force):
+    if not _usable(force):
         return NONFINITE + 5
     if closure_kinematics(kin, v):
         return SINGULAR_A_D
     J, J_dot, idx_i, idx_a = kin.J, kin.J_dot, kin.idx_i, st.idx_a
     n = J.shape[0]
+    # the measurement against the loops: max |H(q)|, max |A v|, max |v| (closure policy)
+    worst_h = 0.0
+    worst_av = 0.0
+    speed = 0.0
+    for i in range(k):
+        worst_h = max(worst_h, abs(kin.residual[i]))
+        s = 0.0
+        for c in range(n):
+            s += kin.A[i, c] * v[c]
+        worst_av = max(worst_av, abs(s))
+    for c in range(n):
+        speed = max(speed, abs(v[c]))
+    st.cond[2] = worst_h
+    st.cond[3] = worst_av
+    st.cond[4] = speed
     n_a = idx_a.shape[0]
     r = n_a - m
     theta, theta_dot, J_a = st.theta, st.theta_dot, st.J_a
@@ -318,7 +340,8 @@ def finish(
 
     Returns:
         A distribution status (OK, SATURATED, INFEASIBLE: the fallback is needed),
-        NEEDS_QP (the QP arrays are ready) or NEEDS_PYTHON (another distributor).
+        NEEDS_QP (the QP arrays are ready), NEEDS_PYTHON (another distributor) or OVERFLOW
+        (u or the next internal state not finite, or beyond LARGEST: nothing written).
     """
     kin = st.kin
     J = kin.J
@@ -375,6 +398,8 @@ def finish(
         x_next[c] = x[c] + st.period * p_dot[c]
     for i in range(k):
         x_next[n_p + i] = x[n_p + i] + st.period * st.e_f_dot[i]
+    if not (_usable(u) and _usable(x_next)):
+        return OVERFLOW  # the law overflows at this measurement: no torques, no update
     # the redistribution: H, c (with the force term), tau_p, gamma*
     J_a, N, H, c = st.J_a, st.N, st.H, st.c
     n_a, r_ = N.shape

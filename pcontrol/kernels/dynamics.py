@@ -16,9 +16,10 @@ buffers of a :class:`Plant` record, around three Pinocchio calls on one data (ru
    :math:`v = J\dot{\tilde\theta}`;
 3. ``pin.rnea(q, v, 0)`` (C v + N, and the joints' velocity-product accelerations),
    :func:`dynamics`: :math:`\dot A v` from the closure frames' classical accelerations,
-   :math:`\dot J\dot{\tilde\theta}`, :math:`\bar M\ddot{\tilde\theta} = J^T(S\tau_a - Cv
-   - N - M\dot J\dot{\tilde\theta})` by Cholesky, and on demand the multipliers
-   :math:`\lambda = (AA^T)^{-1}A(M\ddot q + Cv + N - S\tau_a)`.
+   :math:`\dot J\dot{\tilde\theta}`, :math:`\bar M\ddot{\tilde\theta} = J^T(S\tau_a +
+   \tau_{ext} - Cv - N - M\dot J\dot{\tilde\theta})` by Cholesky, and on demand the
+   multipliers :math:`\lambda = (AA^T)^{-1}A(M\ddot q + Cv + N - S\tau_a - \tau_{ext})`
+   (:math:`\tau_{ext}`: the generalised force of external wrenches, zero without).
 
 :func:`stage_done` stores the stage's derivative, combines the four stages and prepares
 the next stage's input and prediction.
@@ -76,6 +77,8 @@ PLANT_FIELDS = (
     # the robot (constant)
     "qidx_i",
     "idx_a",
+    # the generalised force of external wrenches (n,), set before each stage's dynamics
+    "tau_ext",
     "tol",
     "h",
     # one-DoF joints: each velocity's kind (0 revolute, 1 prismatic), local axis (n, 3)
@@ -297,6 +300,8 @@ def dynamics(pl, tau_a: np.ndarray) -> None:
         bias[i] = -s
     for a in range(pl.idx_a.shape[0]):
         bias[pl.idx_a[a]] += tau_a[a]
+    for i in range(n):
+        bias[i] += pl.tau_ext[i]
     for j in range(m):
         s = 0.0
         for i in range(n):
@@ -345,6 +350,8 @@ def multipliers(pl, tau_a: np.ndarray, lam: np.ndarray) -> None:
         f[i] = s
     for a in range(pl.idx_a.shape[0]):
         f[pl.idx_a[a]] -= tau_a[a]
+    for i in range(n):
+        f[i] -= pl.tau_ext[i]
     AAT = pl.AAT
     for i in range(k):
         s = 0.0

@@ -26,6 +26,7 @@ __all__ = [
     "NONFINITE",
     "ONE_CALL",
     "OTHER",
+    "OVERFLOW",
     "QP_IN_PLACE",
     "RANK_J_A",
     "SINGULAR_A_D",
@@ -53,6 +54,7 @@ ONE_CALL = 64  # one regressor call suffices (w = v)
 # finish's results beyond the distribution statuses
 NEEDS_QP = 10
 NEEDS_PYTHON = 11
+OVERFLOW = 12  # the law's u or next internal state is not finite (or beyond 1e150)
 
 STEP_FIELDS = (
     "kin",
@@ -118,7 +120,7 @@ STEP_FIELDS = (
     "A_d",
     "sv_d",
     "svd_work_d",
-    "cond",  # (2,) cond(A_d), cond(J_a)
+    "cond",  # (5,) cond(A_d), cond(J_a), max |H(q)|, max |A v|, max |v|
     "AAT",
     "La",  # (AA^T)^-1 A_a (k, n_a)
     "D",  # basis of the commandable forces (k, r)

@@ -1,6 +1,6 @@
 """Measurement faults between the plant and the controller: noise, lost and late samples.
 
-Imports: numpy, :mod:`pcontrol.errors`.
+Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..validation import LARGEST, as_integer, as_scalar
 
 __all__ = ["Faults", "Sensor"]
 
@@ -25,8 +26,13 @@ class Faults:
         force_noise: Standard deviation on every closure force [N].
         drop_probability: Probability that a sample is lost: the controller then gets the
             last delivered (q, v) again and no force (``None``).
-        delay_steps: Measurements arrive this many control periods late (stale).
-        seed: Seed of the fault generator.
+        delay_steps: Measurements arrive this many control periods late (stale), an
+            integer >= 0.
+        seed: Seed of the fault generator, an integer in [0, 2^63).
+
+    Raises:
+        InvalidInputError: Values that are not real (or integers), negative, non-finite,
+            beyond 1e150, or a drop probability outside [0, 1).
     """
 
     position_noise: float = 0.0
@@ -38,25 +44,25 @@ class Faults:
 
     def __post_init__(self) -> None:
         for name in ("position_noise", "velocity_noise", "force_noise"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise InvalidInputError(
-                    f"{name} must be >= 0, got {value}", name=name, expected=">= 0", received=value
-                )
-        if not 0 <= self.drop_probability < 1:
+            value = as_scalar(getattr(self, name), name, minimum=0.0, maximum=LARGEST)
+            object.__setattr__(self, name, value)
+        drop = as_scalar(self.drop_probability, "drop_probability", minimum=0.0)
+        if not drop < 1.0:
             raise InvalidInputError(
-                f"drop_probability must be in [0, 1), got {self.drop_probability}",
+                f"drop_probability must be in [0, 1), got {drop}",
                 name="drop_probability",
                 expected="[0, 1)",
-                received=self.drop_probability,
+                received=drop,
             )
-        if int(self.delay_steps) != self.delay_steps or self.delay_steps < 0:
-            raise InvalidInputError(
-                f"delay_steps must be an integer >= 0, got {self.delay_steps}",
-                name="delay_steps",
-                expected="integer >= 0",
-                received=self.delay_steps,
-            )
+        object.__setattr__(self, "drop_probability", drop)
+        object.__setattr__(
+            self,
+            "delay_steps",
+            as_integer(self.delay_steps, "delay_steps", minimum=0, maximum=10**8),
+        )
+        object.__setattr__(
+            self, "seed", as_integer(self.seed, "seed", minimum=0, maximum=2**63 - 1)
+        )
 
 
 class Sensor:

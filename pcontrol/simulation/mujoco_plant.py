@@ -44,7 +44,7 @@ import numpy as np
 from ..errors import InvalidInputError, SolverNotInstalledError
 from ..model import Robot, State
 from ..model.mjcf_export import DEFAULT_TIMESTEP, mjcf_joints, mjcf_string
-from ..validation import as_vector
+from ..validation import LARGEST, as_vector
 
 __all__ = ["MujocoPlant", "import_mujoco"]
 
@@ -157,6 +157,7 @@ class MujocoPlant:
             data.qpos[adr] = np.arctan2(q[iq + 1], q[iq]) if unbounded else q[iq]
             data.qvel[dof] = v[iv]
         data.ctrl[:] = 0.0
+        data.qfrc_applied[:] = 0.0
         self._mujoco.mj_forward(self.model, data)
 
     def reset_reduced(
@@ -217,6 +218,19 @@ class MujocoPlant:
                 received=tau,
             )
         self.data.ctrl[:] = np.clip(tau, robot.torque_lower, robot.torque_upper)
+
+    def apply_generalized(self, tau: np.ndarray | Sequence[float]) -> None:
+        """Set an external generalised force (n,) [N m or N] in pcontrol's velocity order.
+
+        MuJoCo's ``qfrc_applied``, held until changed (the simulator puts the external
+        wrenches' J_f^T w here, at the start of each MuJoCo step).
+
+        Raises:
+            InvalidInputError: Not (n,), finite, at most 1e150.
+        """
+        value = as_vector(tau, self.robot.n, "tau", magnitude=LARGEST)
+        self.data.qfrc_applied[:] = 0.0
+        self.data.qfrc_applied[self._dof] = value
 
     def step(self, tau_a: np.ndarray | Sequence[float], duration: float | None = None) -> None:
         """Hold actuator torques over ``duration`` [s] (default one time step).

@@ -27,10 +27,12 @@ from ..kernels.rk4 import constraint_stage, new_integrator, residual_max
 from ..model import PinocchioConstraintSolver, Robot
 from ..model.assembly import assemble
 from ..model.fused import FusedKinematics, joint_axes, motions_view
+from .wrenches import WrenchField
 
 __all__ = ["ConstraintPlant", "PlantSample", "ReducedPlant", "compiled_plant_supported"]
 
 _WORLD = pin.Convention.WORLD
+_OFFSETS = (0.0, 0.5, 0.5, 1.0)  # the RK4 stages' times in a step [h]
 
 
 def compiled_plant_supported(robot: Robot) -> bool:
@@ -64,15 +66,31 @@ class ReducedPlant:
         h: The Runge-Kutta step [s].
         tolerance: Loops closed to this max |H| at every stage [m or rad] (up to 10 x
             when rounding stops the Newton iteration, as :meth:`Robot.assemble`).
+        wrenches: External wrenches (:class:`~pcontrol.simulation.wrenches.WrenchField`),
+            evaluated at every stage; default none.
+
+    Attributes:
+        time: The time [s] of the current state (set by the simulator at each sample;
+            the stages' times follow from it).
     """
 
-    def __init__(self, robot: Robot, h: float, tolerance: float = 1e-13) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        h: float,
+        tolerance: float = 1e-13,
+        wrenches: WrenchField | None = None,
+    ) -> None:
         self.robot = robot
         self.model = robot.model
         self.data = data = robot.model.createData()
         self.kin = FusedKinematics(robot, data)
         n, m, k, nq = robot.n, robot.m, robot.k, robot.nq
         self.tolerance = float(tolerance)
+        self.h = float(h)
+        self.wrenches = wrenches if wrenches else None
+        self.time = 0.0
+        self.tau_ext = np.zeros(n)
         f = np.zeros
         self.q, self.v, self.ys = f(nq), f(n), f(2 * m)
         self.theta_ddot, self.M_bar, self.errors = f(m), f((m, m)), f(3)
@@ -100,6 +118,7 @@ class ReducedPlant:
                 motions_view(data.a_gf),
                 np.asarray(robot.qidx_i, dtype=np.int64),
                 np.asarray(robot.idx_a, dtype=np.int64),
+                self.tau_ext,
                 self.tolerance,
                 float(h),
                 *axes,
@@ -144,6 +163,11 @@ class ReducedPlant:
         self._first_stage_and_predict = compiled(kd.first_stage_and_predict, self.record)
 
     # ------------------------------------------------------------------ stages
+    def external(self, t: float) -> None:
+        """The wrenches' generalised force at the assembled state, at time t [s]."""
+        if self.wrenches is not None:
+            self.tau_ext[:] = self.wrenches.at(t, self.q, self.v, self.data)
+
     def _kinematics(self) -> None:
         """Pinocchio's kinematics at q for the first Newton check (see ``placements``)."""
         if self._placements_only:
@@ -202,19 +226,25 @@ class ReducedPlant:
         self._assemble(dynamics=False)
         return self.q
 
-    def set_state(self, theta: np.ndarray, theta_dot: np.ndarray) -> None:
+    def set_state(self, theta: np.ndarray, theta_dot: np.ndarray, t: float | None = None) -> None:
         """Assemble at (theta, theta_dot) (m,), (m,), from the last configuration.
 
-        Then :meth:`multipliers` gives the dynamics there: for continuous-time control.
+        Then :meth:`multipliers` gives the dynamics there: for continuous-time control
+        (``t``: the time [s], for the wrenches).
         """
         kd.set_input(self.record, theta, theta_dot)
         self._assemble()
+        if t is not None:
+            self.time = float(t)
+            self.external(self.time)
 
-    def start(self, q0: np.ndarray, theta_dot: np.ndarray) -> None:
+    def start(self, q0: np.ndarray, theta_dot: np.ndarray, t: float = 0.0) -> None:
         """Start at an assembled configuration q0 (nq,) with independent velocities (m,)."""
         self.errors[2] = 0.0
         kd.start(self.record, np.ascontiguousarray(q0, dtype=float), theta_dot)
         self._assemble()
+        self.time = float(t)
+        self.external(self.time)
 
     def sample(self) -> PlantSample:
         """The plant now (assembled at the current state)."""
@@ -243,10 +273,12 @@ class ReducedPlant:
         previous stage's kernel for one-DoF joints, else after ``pin.forwardKinematics``),
         the step checked where crba gives the kinematics again, C v + N by rnea
         (``pin.nonLinearEffects`` leaves other accelerations in the data, measured: not
-        usable for Adot v), then the kernel's dynamics, RK4 bookkeeping and the next
-        prediction.
+        usable for Adot v), the wrenches' generalised force at the stage's time and state
+        (when there are wrenches), then the kernel's dynamics, RK4 bookkeeping and the
+        next prediction. :attr:`time` advances by ``substeps`` steps.
         """
         tau_a = np.ascontiguousarray(tau_a, dtype=float)
+        wrenches, t0, h = self.wrenches, self.time, self.h
         rec, stage_kernel = self.record, self._stage
         model, data, q, v = self.model, self.data, self.q, self.v
         newton, tol, moved, accepted = self._newton, self.tolerance, kd.MOVED, kd.ACCEPTED
@@ -276,12 +308,16 @@ class ReducedPlant:
             else:
                 self._fallback()
             rnea(model, data, q, v, zero)  # C v + N, and a - g for Adot v
+            if wrenches is not None:  # stage g = stage + 1 of the run: its time
+                sub, within = divmod(stage + 1, 4)
+                self.tau_ext[:] = wrenches.at(t0 + h * (sub + _OFFSETS[within]), q, v, data)
             if stage == 4 * substeps - 1:
                 break  # assembled at the new state, ready for the next sample
             if own:
                 code = predict(rec, tau_a)
             else:
                 stage_kernel(rec, tau_a)
+        self.time = t0 + substeps * h
 
     @property
     def closure_max(self) -> float:
@@ -295,10 +331,21 @@ class ConstraintPlant:
     Args:
         robot: The true robot.
         h: The Runge-Kutta step [s].
-        baumgarte: ``(Kp, Kd)`` [1/s^2, 1/s].
+        baumgarte: ``(Kp, Kd)`` [1/s^2, 1/s], or None (no stabilisation).
+        wrenches: External wrenches (:class:`~pcontrol.simulation.wrenches.WrenchField`),
+            evaluated at every stage; default none.
+
+    Attributes:
+        time: The time [s] of the current state.
     """
 
-    def __init__(self, robot: Robot, h: float, baumgarte: tuple[float, float]) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        h: float,
+        baumgarte: tuple[float, float] | None,
+        wrenches: WrenchField | None = None,
+    ) -> None:
         self.robot = robot
         self.solver = PinocchioConstraintSolver(robot, baumgarte=baumgarte)
         self.model = robot.model
@@ -306,19 +353,30 @@ class ConstraintPlant:
         n, nq = robot.n, robot.nq
         self.q, self.v = np.zeros(nq), np.zeros(n)
         self.tau = np.zeros(n)
+        self.h = float(h)
+        self.time = 0.0
+        self.wrenches = wrenches if wrenches else None
         self.integrator = new_integrator((np.zeros((4, 2 * n)), np.zeros(2 * n), float(h), 0))
         self._stage = compiled(constraint_stage, self.integrator, self.q, self.v, self.v)
         self._residual = compiled(residual_max, self.kin.record)
 
-    def start(self, q0: np.ndarray, v0: np.ndarray) -> None:
-        """Start at (q0, v0)."""
+    def start(self, q0: np.ndarray, v0: np.ndarray, t: float = 0.0) -> None:
+        """Start at (q0, v0) at time t [s]."""
         self.q[:] = q0
         self.v[:] = v0
+        self.time = float(t)
         self.closure_max = 0.0
+
+    def _tau(self, tau_a: np.ndarray, t: float) -> np.ndarray:
+        """S tau_a + the wrenches' generalised force at (t, q, v)."""
+        tau = self.robot.S @ tau_a
+        if self.wrenches is not None:
+            tau += self.wrenches.at(t, self.q, self.v)
+        return tau
 
     def dynamics(self, tau_a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q_ddot (n,), lambda (k,)) at the current (q, v) for actuator torques tau_a."""
-        return self.solver.solve(self.q, self.v, self.robot.S @ tau_a)
+        return self.solver.solve(self.q, self.v, self._tau(tau_a, self.time))
 
     def residual(self) -> float:
         """max |H(q)| at the current q."""
@@ -334,7 +392,11 @@ class ConstraintPlant:
         return out
 
     def advance(self, tau_a: np.ndarray, substeps: int, a0: np.ndarray) -> None:
-        """Integrate ``substeps`` RK4 steps with tau_a held; a0: q_ddot now (first stage)."""
+        """Integrate ``substeps`` RK4 steps with tau_a held; a0: q_ddot now (first stage).
+
+        With wrenches, their generalised force is added at every stage (at its time and
+        state). :attr:`time` advances by ``substeps`` steps.
+        """
         solver = self.solver
         model, data, models, datas, settings = (
             self.model,
@@ -348,12 +410,18 @@ class ConstraintPlant:
         stage_kernel, residual = self._stage, self._residual
         kin, kin_data = self.kin.record, self.kin.data
         dynamics, kinematics = pin.constraintDynamics, pin.forwardKinematics
+        wrenches, t0, h = self.wrenches, self.time, self.h
         a = np.ascontiguousarray(a0, dtype=float)
         for sub in range(substeps):
             if sub:
-                a = dynamics(model, data, q, v, tau, models, datas, settings)
+                held = tau if wrenches is None else tau + wrenches.at(t0 + sub * h, q, v)
+                a = dynamics(model, data, q, v, held, models, datas, settings)
             stage_kernel(rec, q, v, a)  # the first stage, then the three others
-            for _stage in range(3):
-                stage_kernel(rec, q, v, dynamics(model, data, q, v, tau, models, datas, settings))
+            for stage in range(1, 4):
+                held = tau
+                if wrenches is not None:
+                    held = tau + wrenches.at(t0 + h * (sub + _OFFSETS[stage]), q, v)
+                stage_kernel(rec, q, v, dynamics(model, data, q, v, held, models, datas, settings))
             kinematics(model, kin_data, q)
             self.closure_max = max(self.closure_max, residual(kin))
+        self.time = t0 + substeps * h

@@ -1,6 +1,12 @@
 """The outcome of a simulation: time series, metrics, saving to NPZ / CSV + JSON and back.
 
-Imports: numpy, :mod:`pcontrol.errors` (and the simulator for type hints only).
+A run that stopped early (:class:`~pcontrol.simulation.termination.Termination`) keeps the
+samples up to that point; its termination is in the result, in :meth:`metrics` and in the
+saved JSON, with the provenance of the code that produced it
+(:func:`pcontrol.provenance.provenance`).
+
+Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.provenance`,
+:mod:`pcontrol.simulation.termination` (and the simulator for type hints only).
 """
 
 from __future__ import annotations
@@ -18,16 +24,24 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InvalidInputError, OutputError
+from ..provenance import provenance as current_provenance
+from .termination import Termination
 
 if TYPE_CHECKING:
+    from ..model import Robot
     from .simulator import Simulator
 
 __all__ = ["RunLog", "SimulationResult", "sidecar_path"]
 
 
-@dataclass
+@dataclass(repr=False)
 class SimulationResult:
     """Time series of one closed-loop run, sampled at the controller's instants.
+
+    A run that stopped early holds the N instants logged before it stopped (N may be 0);
+    ``termination`` says why. Where the controller gives no value (a controller of one's
+    own may give only the torques) the series are NaN: ``theta_des`` without a
+    reference, ``u`` and ``gamma`` when not given; ``p_hat`` then has no column.
 
     Attributes:
         robot: Robot name.
@@ -51,6 +65,11 @@ class SimulationResult:
         torque_lower, torque_upper: Actuator limits (n_a,).
         p_true: The plant's parameters (n_p,).
         closure_residual_max: Max closure residual over every plant evaluation.
+        label: A free label.
+        termination: How the run ended (:class:`~pcontrol.simulation.termination.
+            Termination`: ``completed``, ``left_workspace``, ``controller_error``, ...).
+        provenance: What produced the run (versions, commit, command, machine), recorded
+            by :meth:`save` (:func:`pcontrol.provenance.provenance`); None until then.
     """
 
     robot: str
@@ -78,40 +97,81 @@ class SimulationResult:
     p_true: np.ndarray
     closure_residual_max: float
     label: str = field(default="")
+    termination: Termination = field(default_factory=Termination)
+    provenance: dict | None = None
+
+    def __post_init__(self) -> None:
+        self.termination = Termination.from_dict(self.termination)
+
+    def __repr__(self) -> str:
+        n = int(self.t.shape[0])
+        span = f"{n} samples" + (f" over {float(self.t[-1] - self.t[0]):.4g} s" if n else "")
+        parts = [repr(self.robot), repr(self.controller), repr(self.distribution), span]
+        parts.append(f"termination={self.termination.reason!r}")
+        if not self.termination.completed and self.termination.time is not None:
+            parts[-1] += f" at {self.termination.time:.4g} s"
+        if n and np.all(np.isfinite(self.theta_des)):
+            rms = np.sqrt(np.mean(self.error**2, axis=0))
+            parts.append("rms error [" + ", ".join(f"{x:.3g}" for x in rms) + "]")
+        return f"SimulationResult({', '.join(parts)})"
 
     @property
     def error(self) -> np.ndarray:
-        """Tracking error theta~ - theta~_d (N, m) [rad]."""
+        """Tracking error theta~ - theta~_d (N, m) [rad] (NaN without a reference)."""
         return self.theta - self.theta_des
 
     def metrics(self) -> dict[str, Any]:
         """Summary numbers of the run.
 
         ``rms_error_rad``, ``rms_error_last_second_rad``, ``max_abs_error_rad`` per
-        independent coordinate; ``peak_abs_torque_Nm`` per actuator; ``limit_violation_Nm``
-        (largest excess over a limit, 0 if none); ``closure_residual_max``;
-        ``constraint_force_rms_N`` (root mean square of every closure-force component over
-        time); ``saturated_steps`` and ``infeasible_steps`` (steps whose redistribution was
-        not ``ok``).
+        independent coordinate (None without a reference or without samples);
+        ``peak_abs_torque_Nm`` per actuator; ``limit_violation_Nm`` (largest excess over a
+        limit, 0 if none); ``closure_residual_max``; ``constraint_force_rms_N`` (root mean
+        square of every closure-force component over time); ``saturated_steps`` and
+        ``infeasible_steps`` (steps whose redistribution was not ``ok``); ``duration_s``
+        (simulated); ``samples``; ``termination`` (``reason``, ``message``, ``time_s``,
+        ``error``).
         """
+        n = int(self.t.shape[0])
         err = self.error
-        last = self.t >= self.t[-1] - 1.0 + 1e-12
-        excess = np.maximum(self.tau_a - self.torque_upper, self.torque_lower - self.tau_a)
+        tracked = n > 0 and bool(np.all(np.isfinite(err)))
         status = np.asarray(self.status).astype(str)
+
+        def per_column(values: np.ndarray) -> list[float] | None:
+            return values.tolist() if tracked else None
+
+        if tracked:
+            last = self.t >= self.t[-1] - 1.0 + 1e-12
+            rms = np.sqrt(np.mean(err**2, axis=0))
+            rms_last = np.sqrt(np.mean(err[last] ** 2, axis=0))
+            peak_error = np.abs(err).max(axis=0)
+        else:
+            rms = rms_last = peak_error = np.zeros(0)
+        if n:
+            excess = np.maximum(self.tau_a - self.torque_upper, self.torque_lower - self.tau_a)
+            violation = float(max(0.0, excess.max(initial=0.0)))
+            peak = np.abs(self.tau_a).max(axis=0).tolist() if self.tau_a.shape[1] else []
+            force_rms = (
+                float(np.sqrt(np.mean(self.multipliers**2))) if self.multipliers.size else 0.0
+            )
+        else:
+            violation, peak, force_rms = 0.0, [0.0] * self.tau_a.shape[1], 0.0
         return {
             "controller": self.controller,
             "distribution": self.distribution,
-            "rms_error_rad": np.sqrt(np.mean(err**2, axis=0)).tolist(),
-            "rms_error_last_second_rad": np.sqrt(np.mean(err[last] ** 2, axis=0)).tolist(),
-            "max_abs_error_rad": np.abs(err).max(axis=0).tolist(),
-            "peak_abs_torque_Nm": np.abs(self.tau_a).max(axis=0).tolist(),
-            "limit_violation_Nm": float(max(0.0, excess.max())),
+            "rms_error_rad": per_column(rms),
+            "rms_error_last_second_rad": per_column(rms_last),
+            "max_abs_error_rad": per_column(peak_error),
+            "peak_abs_torque_Nm": peak,
+            "limit_violation_Nm": violation,
             "closure_residual_max": float(self.closure_residual_max),
-            "constraint_force_rms_N": float(np.sqrt(np.mean(self.multipliers**2))),
+            "constraint_force_rms_N": force_rms,
             "saturated_steps": int(np.sum(status == "saturated")),
             "infeasible_steps": int(np.sum(status == "infeasible")),
             "solver_failed_steps": int(np.sum(status == "solver_failed")),
-            "duration_s": float(self.t[-1] - self.t[0]),
+            "duration_s": float(self.t[-1] - self.t[0]) if n else 0.0,
+            "samples": n,
+            "termination": self.termination.as_dict(),
         }
 
     def _series(self) -> dict[str, np.ndarray]:
@@ -173,6 +233,7 @@ class SimulationResult:
                     path=str(target),
                     reason="exists",
                 )
+        record = self.provenance if self.provenance is not None else current_provenance()
         meta = {
             "format": _FORMAT,
             "version": 1,
@@ -181,12 +242,18 @@ class SimulationResult:
             "settings": self.settings,
             "fields": {},
             "metrics": self.metrics(),
+            "termination": self.termination.as_dict(),
+            "provenance": record,
         }
         arrays: dict[str, np.ndarray] = {}
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, np.ndarray):
                 arrays[f.name] = value.astype(str) if value.dtype == object else value
+            elif f.name == "termination":
+                meta["fields"][f.name] = self.termination.as_dict()
+            elif f.name == "provenance":
+                meta["fields"][f.name] = record
             else:
                 meta["fields"][f.name] = value
         if path.suffix == ".csv":
@@ -215,7 +282,8 @@ class SimulationResult:
         for name, values in series.items():
             if name == "status":
                 continue
-            flat = values.reshape(values.shape[0], -1) if values.ndim > 1 else values[:, None]
+            width = int(np.prod(values.shape[1:]))
+            flat = values.reshape(values.shape[0], width) if values.ndim > 1 else values[:, None]
             names = (
                 [name] if values.ndim == 1 else [f"{name}_{j + 1}" for j in range(flat.shape[1])]
             )
@@ -234,7 +302,9 @@ class SimulationResult:
     def load(cls, path: str | Path) -> SimulationResult:
         """Read back a run written by :meth:`save` (``.npz`` or ``.csv`` and its sidecar).
 
-        Fields that are not arrays come back as their JSON form (a tuple as a list).
+        Fields that are not arrays come back as their JSON form (a tuple as a list); the
+        termination as a :class:`~pcontrol.simulation.termination.Termination`, the
+        provenance as the dict ``save`` recorded.
 
         Raises:
             OutputError: A missing, unreadable or foreign file (not written by ``save``).
@@ -267,9 +337,11 @@ class SimulationResult:
             raise
         except (OSError, ValueError, KeyError) as exc:
             raise fail(f"the data cannot be read ({exc})") from None
-        kwargs = {}
+        kwargs: dict[str, Any] = {}
         for f in fields(cls):
-            if f.name in arrays:
+            if f.name == "provenance":
+                kwargs[f.name] = meta["fields"].get("provenance", meta.get("provenance"))
+            elif f.name in arrays:
                 kwargs[f.name] = arrays[f.name]
             elif f.name in meta["fields"]:
                 kwargs[f.name] = meta["fields"][f.name]
@@ -336,45 +408,96 @@ def _write_atomically(path: Path, write) -> None:
 
 
 class RunLog:
-    """Rows of the time series, one per control instant (internal)."""
+    """Rows of the time series, one per control instant (internal).
 
-    def __init__(self) -> None:
+    Args:
+        plant: The plant (the widths of the series when no row is logged, and of the
+            values a controller does not give).
+        parameters: The controller's parameter estimate, if it has one (its size).
+    """
+
+    def __init__(self, plant: Robot, parameters: Any = None) -> None:
         self.rows: list[tuple] = []
+        m, r = plant.m, max(plant.r, 0)
+        self.widths = {
+            "m": m,
+            "nq": plant.nq,
+            "n_a": plant.n_a,
+            "r": r,
+            "k": plant.k,
+            "n_p": 0 if parameters is None else int(np.size(parameters)),
+        }
+        self._nan_m = np.full(m, np.nan)
+        self._nan_r = np.full(r, np.nan)
+        self._no_p = np.zeros(self.widths["n_p"])
 
     def add(
         self, t, theta, theta_dot, q, closure_residual, out, multipliers, v_total, v_motion
     ) -> None:
         """Log one control instant (the plant's theta, theta_dot, q, max |H(q)|)."""
+        ref = out.reference
         self.rows.append(
             (
                 t,
                 np.array(theta),
                 np.array(theta_dot),
-                out.reference.position,
-                out.reference.velocity,
+                self._nan_m if ref is None else ref.position,
+                self._nan_m if ref is None else ref.velocity,
                 np.array(q),
                 out.tau_a,
-                out.u,
-                out.gamma,
+                self._nan_m if out.u is None else out.u,
+                self._nan_r if out.gamma is None else out.gamma,
                 multipliers,
                 float(closure_residual),
                 str(getattr(out.status, "_value_", out.status)),  # an enum's value, fast
-                out.motion_residual,
-                out.p_hat,
+                float(out.motion_residual),
+                self._no_p if out.p_hat is None else out.p_hat,
                 v_total,
                 v_motion,
             )
         )
 
-    def result(self, sim: Simulator, settings: dict) -> SimulationResult:
+    def _columns(self) -> list[np.ndarray]:
+        """The rows as arrays (empty arrays of the right widths when there is none)."""
+        if self.rows:
+            n = len(self.rows)
+            cols = [np.array(c) for c in zip(*self.rows, strict=True)]
+            cols[8] = cols[8].reshape(n, -1) if cols[8].size else np.zeros((n, self.widths["r"]))
+            cols[13] = (
+                cols[13].reshape(n, -1) if cols[13].size else np.zeros((n, self.widths["n_p"]))
+            )
+            cols[6] = cols[6].reshape(n, -1)
+            return cols
+        w = self.widths
+        shapes = [
+            (0,),
+            (0, w["m"]),
+            (0, w["m"]),
+            (0, w["m"]),
+            (0, w["m"]),
+            (0, w["nq"]),
+            (0, w["n_a"]),
+            (0, w["m"]),
+            (0, w["r"]),
+            (0, w["k"]),
+            (0,),
+            None,
+            (0,),
+            (0, w["n_p"]),
+            (0,),
+            (0,),
+        ]
+        return [np.array([], dtype=str) if s is None else np.zeros(s) for s in shapes]
+
+    def result(self, sim: Simulator, settings: dict, termination: Termination) -> SimulationResult:
         """The logged rows as a :class:`SimulationResult`."""
-        cols = list(zip(*self.rows, strict=True))
-        arr = [np.array(c) for c in cols]
+        arr = self._columns()
         plant, ctrl = sim.plant, sim.controller
+        residual_max = float(arr[10].max()) if arr[10].size else 0.0
         return SimulationResult(
             robot=plant.name,
-            controller=ctrl.name,
-            distribution=ctrl.distribution,
+            controller=str(getattr(ctrl, "name", type(ctrl).__name__)),
+            distribution=str(getattr(ctrl, "distribution", "none")),
             settings=settings,
             t=arr[0],
             theta=arr[1],
@@ -384,7 +507,7 @@ class RunLog:
             q=arr[5],
             tau_a=arr[6],
             u=arr[7],
-            gamma=arr[8].reshape(len(self.rows), -1),
+            gamma=arr[8],
             multipliers=arr[9],
             closure_residual=arr[10],
             status=arr[11],
@@ -395,5 +518,6 @@ class RunLog:
             torque_lower=plant.torque_lower.copy(),
             torque_upper=plant.torque_upper.copy(),
             p_true=plant.parameters,
-            closure_residual_max=max(sim._closure_max, float(arr[10].max())),
+            closure_residual_max=max(sim._closure_max, residual_max),
+            termination=termination,
         )

@@ -2,7 +2,7 @@ r"""Closed-loop simulation: the true plant, a sampled controller, structured res
 
 The plant is integrated with the classical fourth-order Runge-Kutta method at a fixed step
 (``plant_step``, 1 ms by default; its local error is O(h^5), checked by step halving in the
-tests) in one of two ways:
+tests) in one of three ways:
 
 * ``plant_model="reduced"`` (default): the state is (theta~, theta~dot) (m + m); at every
   Runge-Kutta stage the dependent coordinates are re-assembled (Newton, warm-started) and
@@ -11,38 +11,58 @@ tests) in one of two ways:
   (~1e-15) for the whole run;
 * ``plant_model="constraint_dynamics"``: the state is (q, v) (n + n) and the accelerations
   come from ``pin.constraintDynamics`` with Baumgarte stabilisation (an independent path;
-  the loop gap then stays small but nonzero).
+  the loop gap then stays small but nonzero);
+* ``plant_model="mujoco"``: MuJoCo (:class:`~pcontrol.MujocoPlant`, ``pip install
+  "pcontrol[mujoco]"``) with its time step = ``plant_step``, its soft loops and its RK4.
 
-The controller is sampled every ``controller.period`` seconds (zero-order hold: the torques
-stay constant over the period) and measures (q, v) and the plant's closure forces lambda at
-the sampling instant. With ``continuous=True`` the controller is instead evaluated at every
-Runge-Kutta stage and its internal states (estimates, force filter) are integrated with the
-plant: continuous-time control, to separate the effect of the sampling from the law itself
-(the force measurement used in a stage is the one of the previous stage).
+The controller is anything that implements :class:`pcontrol.Controller` (pcontrol's
+controllers, :class:`~pcontrol.OpenLoop`, one's own). It is sampled every
+``controller.period`` seconds (zero-order hold: the torques stay constant over the period)
+and measures (q, v) and the plant's closure forces lambda at the sampling instant. With
+``continuous=True`` (a :class:`pcontrol.ContinuousController`) it is instead evaluated at
+every Runge-Kutta stage and its internal states (estimates, force filter) are integrated
+with the plant: continuous-time control, to separate the effect of the sampling from the
+law itself (the force measurement used in a stage is the one of the previous stage).
+
+External wrenches (:class:`~pcontrol.ExternalWrench`: disturbances, payloads, contacts)
+act on the plant at every stage, unseen by the controller. A run is never lost: when the
+plant leaves its workspace, its state goes non-finite or the controller fails, the run
+stops and returns the samples so far, with its :class:`~pcontrol.Termination`.
 
 Imports: numpy, pinocchio, tqdm, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 :mod:`pcontrol.trajectory`, :mod:`pcontrol.model`, :mod:`pcontrol.control` and the
-modules of :mod:`pcontrol.simulation` below it (faults, integrators, result).
+modules of :mod:`pcontrol.simulation` below it (faults, integrators, plants, loops,
+wrenches, termination, result).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from ..control import AdaptiveHybridController, HybridControllerBase
-from ..errors import AssemblyError, InvalidInputError
+from ..control import ContinuousController, Controller, HybridControllerBase
+from ..control.options import as_period, optional_flag
+from ..errors import AssemblyError, InvalidInputError, SingularConfigurationError
 from ..kernels import JIT_ENABLED
-from ..model import PinocchioConstraintSolver, Robot, forward_dynamics
+from ..model import Robot
 from ..trajectory import Trajectory
-from ..validation import as_vector
+from ..validation import LARGEST, as_choice, as_flag, as_scalar, as_vector
 from .faults import Faults, Sensor
-from .integrators import rk4
-from .plants import ConstraintPlant, ReducedPlant, compiled_plant_supported
+from .loops import SimulationLoops
+from .plants import ReducedPlant, compiled_plant_supported
 from .result import RunLog, SimulationResult
+from .termination import RunStopped, Termination
+from .wrenches import ExternalWrench, WrenchField, as_wrenches
 
-__all__ = ["Simulator", "check_reference"]
+__all__ = ["MAX_SAMPLES", "PLANT_MODELS", "Simulator", "check_reference"]
+
+PLANT_MODELS = ("reduced", "constraint_dynamics", "mujoco")
+"""The plants of :class:`Simulator` (``plant_model=``); see the module docstring."""
+
+MAX_SAMPLES = 10**8
+"""The most control instants one run logs (its arrays are held in memory)."""
 
 
 def check_reference(robot: Robot, trajectory: Trajectory, duration: float, dt: float) -> None:
@@ -54,96 +74,166 @@ def check_reference(robot: Robot, trajectory: Trajectory, duration: float, dt: f
 
     Raises:
         InvalidInputError: With ``t`` [s], the first time it cannot be assembled, and
-            ``residual``.
+            ``residual``; or arguments of the wrong type or range.
     """
+    if not isinstance(robot, Robot):
+        raise InvalidInputError(
+            f"robot must be a pcontrol.Robot, got {type(robot).__name__}",
+            name="robot",
+            expected="Robot",
+            received=type(robot).__name__,
+        )
+    if not callable(trajectory) or getattr(trajectory, "size", None) != robot.m:
+        raise InvalidInputError(
+            f"trajectory must be a reference of the {robot.m} independent coordinates, got "
+            f"{type(trajectory).__name__}",
+            name="trajectory",
+            expected=robot.m,
+            received=getattr(trajectory, "size", None),
+        )
+    duration = as_scalar(duration, "duration", minimum=0.0, maximum=LARGEST)
+    dt = as_period(dt, "dt")
+    if duration / dt > MAX_SAMPLES:
+        raise InvalidInputError(
+            f"duration / dt = {duration / dt:.3g} samples; at most {MAX_SAMPLES:g}",
+            name="duration",
+            expected=f"<= {MAX_SAMPLES:g} samples",
+            received=duration,
+        )
     plant = ReducedPlant(robot, dt) if compiled_plant_supported(robot) else None
     if plant is not None:
         plant.start(robot.home, np.zeros(robot.m))
     q = robot.home
     for t in np.arange(0.0, duration + 0.5 * dt, dt):
-        position = as_vector(trajectory(float(t)).position, robot.m, "reference position")
+        position = as_vector(
+            trajectory(float(t)).position, robot.m, "reference position", magnitude=LARGEST
+        )
         try:
             if plant is None:
                 q = robot.assemble(position, guess=q).q
             else:
                 plant.assemble_at(position)
-        except AssemblyError as exc:
+        except (AssemblyError, SingularConfigurationError) as exc:
+            residual = getattr(exc, "residual", math.inf)
             raise InvalidInputError(
                 f"the reference leaves the workspace at t = {t:.4g} s (theta~_d = "
-                f"{np.array2string(position, precision=4)}: closure residual {exc.residual:.3g})",
+                f"{np.array2string(position, precision=4)}: closure residual {residual:.3g})",
                 name="trajectory",
                 t=float(t),
-                residual=exc.residual,
+                residual=residual,
                 expected="a reference inside the workspace",
                 received=position,
             ) from None
 
 
-class Simulator:
+class Simulator(SimulationLoops):
     """A closed-loop simulation of a plant under a controller.
 
     Args:
         plant: The true robot (true parameters).
-        controller: An :class:`~pcontrol.AdaptiveHybridController` or
-            :class:`~pcontrol.ComputedTorqueController` on the same kinematics.
-        plant_step: Runge-Kutta step [s]; the controller period must be a whole multiple.
-        plant_model: ``"reduced"`` or ``"constraint_dynamics"`` (see the module docstring).
-        baumgarte: ``(Kp, Kd)`` [1/s^2, 1/s] for the constraint-dynamics plant.
-        continuous: Evaluate the controller at every Runge-Kutta stage (no hold).
+        controller: A :class:`pcontrol.Controller` on the same kinematics (pcontrol's
+            controllers, :class:`~pcontrol.OpenLoop`, or one's own); with ``continuous``
+            a :class:`pcontrol.ContinuousController`.
+        plant_step: Runge-Kutta step [s] (MuJoCo's time step); the controller period must
+            be a whole multiple.
+        plant_model: ``"reduced"``, ``"constraint_dynamics"`` or ``"mujoco"``
+            (:data:`PLANT_MODELS`, see the module docstring).
+        baumgarte: ``(Kp, Kd)`` >= 0 [1/s^2, 1/s] for the constraint-dynamics plant; None:
+            no stabilisation.
+        continuous: Evaluate the controller at every Runge-Kutta stage (no hold; the
+            reduced plant only).
         measure_force: Give the controller the plant's closure forces (else ``None``).
         faults: Measurement noise, dropped and delayed samples (:class:`Faults`); not with
             ``continuous``.
+        wrenches: External wrenches on the plant (an :class:`~pcontrol.ExternalWrench` or
+            a list of them); the controller does not see them.
         jit: Integrate with the compiled plants (:mod:`pcontrol.simulation.plants`;
-            default: yes unless ``PCONTROL_NO_JIT=1``, for robots with nq = nv and sampled
-            control); False takes the reference path (a :class:`pcontrol.State` per
-            stage). Both give the same trajectories to rounding.
+            default: yes unless ``PCONTROL_NO_JIT=1``, for robots with nq = nv); False
+            takes the reference path (a :class:`pcontrol.State` per stage). Both give the
+            same trajectories to rounding.
+
+    Raises:
+        InvalidInputError: An argument of the wrong type or value (the error names it),
+            a controller of other kinematics, a period that is not a multiple of the step.
+        SolverNotInstalledError: ``plant_model="mujoco"`` without MuJoCo.
     """
 
     def __init__(
         self,
         plant: Robot,
-        controller: HybridControllerBase,
+        controller: Controller,
         *,
         plant_step: float = 1e-3,
         plant_model: str = "reduced",
-        baumgarte: tuple[float, float] = (400.0, 40.0),
+        baumgarte: tuple[float, float] | None = (400.0, 40.0),
         continuous: bool = False,
         measure_force: bool = True,
         faults: Faults | None = None,
+        wrenches: ExternalWrench | list[ExternalWrench] | None = None,
         jit: bool | None = None,
     ) -> None:
-        if plant_model not in ("reduced", "constraint_dynamics"):
+        if not isinstance(plant, Robot):
             raise InvalidInputError(
-                f"unknown plant model {plant_model!r}; valid: 'reduced', 'constraint_dynamics'",
-                name="plant_model",
-                expected=("reduced", "constraint_dynamics"),
-                received=plant_model,
+                f"plant must be a pcontrol.Robot (the true robot), got {type(plant).__name__}",
+                name="plant",
+                expected="Robot",
+                received=type(plant).__name__,
             )
-        if plant.joint_names != controller.robot.joint_names or plant.m != controller.robot.m:
+        plant_model = as_choice(plant_model, "plant_model", PLANT_MODELS)
+        continuous = as_flag(continuous, "continuous")
+        protocol = ContinuousController if continuous else Controller
+        if not isinstance(controller, protocol):
+            needs = "robot, period, reset(), step(t, q, v, force)" + (
+                ", internal_state, evaluate(t, state, force, x), project(x)" if continuous else ""
+            )
             raise InvalidInputError(
-                "the controller's robot and the plant must have the same kinematics",
+                f"controller must implement pcontrol.{protocol.__name__} ({needs}), got "
+                f"{type(controller).__name__}",
+                name="controller",
+                expected=protocol.__name__,
+                received=type(controller).__name__,
+            )
+        robot = controller.robot
+        if (
+            not isinstance(robot, Robot)
+            or plant.joint_names != robot.joint_names
+            or plant.m != robot.m
+            or plant.n_a != robot.n_a
+        ):
+            raise InvalidInputError(
+                "the controller's robot and the plant must have the same kinematics (joints, "
+                "degrees of freedom, actuators)",
                 name="controller",
                 expected=plant.joint_names,
-                received=controller.robot.joint_names,
+                received=getattr(robot, "joint_names", type(robot).__name__),
             )
-        plant_step = float(plant_step)
-        if not (np.isfinite(plant_step) and plant_step > 0):
+        period = as_period(controller.period, "controller.period")
+        plant_step = as_period(plant_step, "plant_step")
+        ratio = 1.0 if continuous else period / plant_step
+        if not continuous and (abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1):
             raise InvalidInputError(
-                f"plant_step must be > 0, got {plant_step}",
-                name="plant_step",
-                expected="> 0",
-                received=plant_step,
-            )
-        ratio = controller.period / plant_step
-        if continuous:
-            ratio = 1.0
-        elif abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise InvalidInputError(
-                f"the controller period {controller.period} s must be a whole multiple of the "
-                f"plant step {plant_step} s",
+                f"the controller period {period} s must be a whole multiple of the plant step "
+                f"{plant_step} s",
                 name="plant_step",
                 expected="period / k for an integer k >= 1",
                 received=plant_step,
+            )
+        if baumgarte is not None:
+            gains = as_vector(baumgarte, 2, "baumgarte", magnitude=LARGEST)
+            if np.any(gains < 0):
+                raise InvalidInputError(
+                    f"baumgarte gains (Kp, Kd) must be >= 0, got {gains.tolist()}",
+                    name="baumgarte",
+                    expected=">= 0",
+                    received=gains,
+                )
+            baumgarte = (float(gains[0]), float(gains[1]))
+        if faults is not None and not isinstance(faults, Faults):
+            raise InvalidInputError(
+                f"faults must be a pcontrol.Faults or None, got {type(faults).__name__}",
+                name="faults",
+                expected="Faults or None",
+                received=repr(faults)[:60],
             )
         if continuous and faults is not None:
             raise InvalidInputError(
@@ -159,6 +249,10 @@ class Simulator:
                 expected="plant_model='reduced'",
                 received=plant_model,
             )
+        if plant_model == "mujoco":
+            from .mujoco_plant import import_mujoco
+
+            import_mujoco()  # raises SolverNotInstalledError with the pip command
         self.plant = plant
         self.controller = controller
         self.plant_step = plant_step
@@ -166,23 +260,27 @@ class Simulator:
         self.plant_model = plant_model
         self.baumgarte = baumgarte
         self.continuous = continuous
-        self.measure_force = measure_force
+        self.measure_force = as_flag(measure_force, "measure_force")
         self.faults = faults
-        self.jit = JIT_ENABLED if jit is None else bool(jit)
+        self.wrenches = as_wrenches(wrenches)
+        field = WrenchField(plant, self.wrenches)  # resolves the frames (UnknownNameError)
+        self._wrenches = field if field else None
+        jit = optional_flag(jit, "jit")
+        self.jit = JIT_ENABLED if jit is None else jit
         self._p_true = plant.parameters
+        self._trusted = isinstance(controller, HybridControllerBase)
+        self._name = str(getattr(controller, "name", type(controller).__name__))
+        self._now = 0.0
 
-    # ------------------------------------------------------------------ plant
-    def _plant_state(self, theta, theta_dot):
-        """The plant's state at reduced coordinates: assembled (warm start), loop gap tracked."""
-        state = self.plant.reduced_state(theta, theta_dot, guess=self._guess)
-        self._guess = state.q
-        self._closure_max = max(self._closure_max, float(np.abs(state.residual).max()))
-        return state
-
-    def _controller_state(self, state):
-        if self.controller.robot is self.plant:
-            return state
-        return self.controller.robot.state(state.q, state.v)
+    def __repr__(self) -> str:
+        period = "continuous" if self.continuous else f"period={self.controller.period:g}"
+        extra = f", wrenches={len(self.wrenches)}" if self.wrenches else ""
+        extra += ", faults" if self.faults is not None else ""
+        return (
+            f"Simulator(plant={self.plant.name!r}, controller={self._name!r}, "
+            f"plant_model={self.plant_model!r}, plant_step={self.plant_step:g}, {period}"
+            f"{extra}, jit={self.jit})"
+        )
 
     def run(
         self,
@@ -195,55 +293,80 @@ class Simulator:
     ) -> SimulationResult:
         """Simulate ``duration`` seconds from rest at the reference (or a given start).
 
+        A run that cannot go on (the plant left its workspace, a state went non-finite,
+        the controller failed) stops there: the result holds the samples up to that
+        point and its ``termination`` says why and when (never raised).
+
         Args:
-            duration: Length of the run [s].
-            theta0: Initial independent coordinates (m,); default the reference at t = 0.
-            theta_dot0: Initial velocities (m,); default the reference's.
+            duration: Length of the run [s], > 0.
+            theta0: Initial independent coordinates (m,); default the controller's
+                reference at t = 0 (needed when the controller has no ``trajectory``).
+            theta_dot0: Initial velocities (m,); default the reference's (zero without).
             progress: Show a progress bar (tqdm).
             check: Check first that the reference stays inside the workspace.
 
         Returns:
-            The run's time series and metrics.
+            The run's time series, metrics and termination.
+
+        Raises:
+            InvalidInputError: Arguments of the wrong type, shape or value; a start that
+                cannot be assembled; a reference that leaves the workspace (``check``).
         """
-        duration = float(duration)
-        if not (np.isfinite(duration) and duration > 0):
+        plant, ctrl = self.plant, self.controller
+        duration = as_scalar(duration, "duration", minimum=0.0, strict=True, maximum=LARGEST)
+        progress = as_flag(progress, "progress")
+        check = as_flag(check, "check")
+        traj = getattr(ctrl, "trajectory", None)
+        period = self.plant_step if self.continuous else float(ctrl.period)
+        n_steps = math.floor(duration / period + 1e-9)
+        if n_steps + 1 > MAX_SAMPLES:
             raise InvalidInputError(
-                f"duration must be > 0 [s], got {duration}",
+                f"duration {duration:g} s is {duration / period:.3g} control periods; a run "
+                f"logs at most {MAX_SAMPLES:g} samples",
                 name="duration",
-                expected="> 0",
+                expected=f"<= {MAX_SAMPLES * period:g} s",
                 received=duration,
             )
-        plant, ctrl = self.plant, self.controller
-        traj = ctrl.cfg.trajectory
-        period = self.plant_step if self.continuous else ctrl.period
-        if check:
+        if traj is None and theta0 is None:
+            raise InvalidInputError(
+                f"controller {self._name!r} has no reference trajectory: give theta0 (the "
+                f"{plant.m} independent coordinates to start at)",
+                name="theta0",
+                expected=(plant.m,),
+                received=None,
+            )
+        if check and traj is not None:
             check_reference(plant, traj, duration, period)
-        ref0 = traj(0.0)
-        theta = as_vector(ref0.position if theta0 is None else theta0, plant.m, "theta0")
-        theta_dot = as_vector(
-            ref0.velocity if theta_dot0 is None else theta_dot0, plant.m, "theta_dot0"
+        ref0 = traj(0.0) if traj is not None else None
+        theta = as_vector(
+            ref0.position if theta0 is None else theta0, plant.m, "theta0", magnitude=LARGEST
         )
+        if theta_dot0 is None:
+            theta_dot0 = np.zeros(plant.m) if ref0 is None else ref0.velocity
+        theta_dot = as_vector(theta_dot0, plant.m, "theta_dot0", magnitude=LARGEST)
+        try:
+            self._guess = plant.assemble(theta).q
+        except (AssemblyError, SingularConfigurationError) as exc:
+            raise InvalidInputError(
+                f"the start theta0 = {np.array2string(theta, precision=4)} cannot be assembled "
+                f"from the home pose ({exc})",
+                name="theta0",
+                expected="a start inside the workspace",
+                received=theta,
+            ) from None
         ctrl.reset()
         self._sensor = Sensor(self.faults)
-        self._guess = plant.assemble(theta).q
         self._closure_max = 0.0
-        n_steps = math.floor(duration / period + 1e-9)
-        log = RunLog()
-        compiled = self.jit and not self.continuous and compiled_plant_supported(plant)
-        compiled_continuous = self.jit and self.continuous and compiled_plant_supported(plant)
-        if self.plant_model == "constraint_dynamics":
-            run = self._run_constraint_compiled if compiled else self._run_pinocchio
-            run(theta, theta_dot, n_steps, period, log, progress)
-        elif self.continuous:
-            run = self._run_continuous_compiled if compiled_continuous else self._run_continuous
-            run(theta, theta_dot, n_steps, log, progress)
-        elif compiled:
-            self._run_reduced_compiled(theta, theta_dot, n_steps, period, log, progress)
-        else:
-            self._run_sampled(theta, theta_dot, n_steps, period, log, progress)
-        settings = {
+        self._now = 0.0
+        log = RunLog(plant, getattr(ctrl, "parameters", None))
+        termination = Termination("completed", "", n_steps * period)
+        try:
+            self._loop(theta, theta_dot, n_steps, period, log, progress)
+        except RunStopped as stop:
+            termination = stop.termination
+        settings: dict[str, Any] = {
             "plant_step_s": self.plant_step,
-            "control_period_s": None if self.continuous else ctrl.period,
+            "control_period_s": None if self.continuous else float(ctrl.period),
             "continuous": self.continuous,
             "plant_model": self.plant_model,
             "integrator": "rk4",
@@ -251,260 +374,25 @@ class Simulator:
             "measure_force": self.measure_force,
         }
         if self.plant_model == "constraint_dynamics":
-            settings["baumgarte"] = list(self.baumgarte)
+            settings["baumgarte"] = None if self.baumgarte is None else list(self.baumgarte)
         if self.faults is not None:
             settings["faults"] = {**self.faults.__dict__, "dropped_samples": self._sensor.dropped}
-        return log.result(self, settings)
+        if self.wrenches:
+            settings["wrenches"] = [repr(w) for w in self.wrenches]
+        return log.result(self, settings, termination)
 
-    def _log(self, log, t, state, out, fd):
-        self._log_values(
-            log,
-            t,
-            state.theta,
-            state.theta_dot,
-            state.q,
-            float(np.abs(state.residual).max()),
-            out,
-            fd.multipliers,
-            lambda: state.M_bar,
-        )
-
-    def _log_values(self, log, t, theta, theta_dot, q, residual, out, multipliers, M_bar):
-        """Log an instant; ``M_bar()`` gives the plant's reduced inertia (for V)."""
-        ctrl = self.controller
-        if isinstance(ctrl, AdaptiveHybridController):
-            lyap = ctrl.lyapunov(out, M_bar(), self._p_true)
-            v_total, v_motion = lyap.total, lyap.motion
+    def _loop(self, theta, theta_dot, n_steps, period, log, progress) -> None:
+        """The loop of this plant and control mode (:mod:`pcontrol.simulation.loops`)."""
+        supported = self.jit and compiled_plant_supported(self.plant)
+        if self.plant_model == "mujoco":
+            self._run_mujoco(theta, theta_dot, n_steps, period, log, progress)
+        elif self.plant_model == "constraint_dynamics":
+            run = self._run_constraint_compiled if supported else self._run_pinocchio
+            run(theta, theta_dot, n_steps, period, log, progress)
+        elif self.continuous:
+            run = self._run_continuous_compiled if supported else self._run_continuous
+            run(theta, theta_dot, n_steps, log, progress)
+        elif supported:
+            self._run_reduced_compiled(theta, theta_dot, n_steps, period, log, progress)
         else:
-            v_total = v_motion = float("nan")
-        log.add(t, theta, theta_dot, q, residual, out, multipliers, v_total, v_motion)
-
-    def _progress(self, n_steps, progress):
-        from tqdm.auto import tqdm
-
-        return tqdm(
-            total=n_steps, disable=not progress, desc=self.controller.name, unit="step", leave=False
-        )
-
-    def _run_sampled(self, theta, theta_dot, n_steps, period, log, progress):
-        ctrl, h, m = self.controller, self.plant_step, self.plant.m
-        tau_prev = np.zeros(self.plant.n_a)
-        y = np.concatenate([theta, theta_dot])
-        with self._progress(n_steps, progress) as bar:
-            for k in range(n_steps + 1):
-                t = k * period
-                state = self._plant_state(y[:m], y[m:])
-                force = (
-                    forward_dynamics(state, tau_prev).multipliers if self.measure_force else None
-                )
-                out = ctrl.step(t, *self._sensor(state.q, state.v, force))
-                tau = out.tau_a
-                fd = forward_dynamics(state, tau)
-                self._log(log, t, state, out, fd)
-                if k == n_steps:
-                    break
-
-                def deriv(_, z, tau=tau):
-                    s = self._plant_state(z[:m], z[m:])
-                    return np.concatenate([z[m:], forward_dynamics(s, tau).theta_ddot])
-
-                k1 = np.concatenate([y[m:], fd.theta_ddot])  # the first stage is known
-                for _ in range(self.substeps):
-                    y = rk4(deriv, 0.0, y, h, k1=k1)
-                    k1 = None
-                tau_prev = tau
-                bar.update()
-
-    def _run_reduced_compiled(self, theta, theta_dot, n_steps, period, log, progress):
-        """``_run_sampled`` on the compiled reduced plant (same sequence of evaluations)."""
-        ctrl = self.controller
-        plant = ReducedPlant(self.plant, self.plant_step)
-        plant.start(self._guess, theta_dot)
-        tau_prev = np.zeros(self.plant.n_a)
-        sensor = self._sensor if self.faults is not None else None  # None: exact
-        with self._progress(n_steps, progress) as bar:
-            for k in range(n_steps + 1):
-                t = k * period
-                now = plant.sample()
-                force = plant.multipliers(tau_prev) if self.measure_force else None
-                if sensor is None:
-                    out = ctrl.step(t, now.q, now.v, force)
-                else:
-                    out = ctrl.step(t, *sensor(now.q, now.v, force))
-                tau = out.tau_a
-                lam = plant.multipliers(tau)
-                M_bar = plant.M_bar.copy()
-                self._log_values(
-                    log, t, now.theta, now.theta_dot, now.q, now.closure_residual, out, lam,
-                    lambda M_bar=M_bar: M_bar,
-                )  # fmt: skip
-                if k == n_steps:
-                    break
-                plant.advance(tau, self.substeps)
-                tau_prev = tau
-                bar.update()
-        self._closure_max = max(self._closure_max, plant.closure_max)
-
-    def _run_constraint_compiled(self, theta, theta_dot, n_steps, period, log, progress):
-        """``_run_pinocchio`` with the compiled RK4 stages (same sequence of evaluations)."""
-        robot, ctrl = self.plant, self.controller
-        start = robot.reduced_state(theta, theta_dot, guess=self._guess)
-        plant = ConstraintPlant(robot, self.plant_step, self.baumgarte)
-        plant.start(start.q, start.v)
-        tau_prev = np.zeros(robot.n_a)
-        idx_i, qidx_i = robot.idx_i, robot.qidx_i
-        with self._progress(n_steps, progress) as bar:
-            for k in range(n_steps + 1):
-                t = k * period
-                q, v = plant.q.copy(), plant.v.copy()
-                force = plant.dynamics(tau_prev)[1] if self.measure_force else None
-                if self.faults is None:
-                    out = ctrl.step(t, q, v, force)
-                else:
-                    out = ctrl.step(t, *self._sensor(q, v, force))
-                tau = out.tau_a
-                residual = plant.residual()
-                self._closure_max = max(self._closure_max, residual)
-                a0, lam = plant.dynamics(tau)
-                self._log_values(
-                    log, t, q[qidx_i], v[idx_i], q, residual, out, lam,
-                    lambda q=q: plant.reduced_inertia(q),
-                )  # fmt: skip
-                if k == n_steps:
-                    break
-                plant.advance(tau, self.substeps, a0)
-                self._closure_max = max(self._closure_max, plant.closure_max)
-                tau_prev = tau
-                bar.update()
-
-    def _run_continuous_compiled(self, theta, theta_dot, n_steps, log, progress):
-        """``_run_continuous`` on the compiled plant and the fused law (the same stages).
-
-        An evaluation the fused law hands back (``damped`` near a singularity) takes the
-        reference code at the plant's state.
-        """
-        ctrl, h, m = self.controller, self.plant_step, self.plant.m
-        plant = ReducedPlant(self.plant, h)
-        plant.start(self._guess, theta_dot)
-        n_x = ctrl.internal_state.size
-        y = np.concatenate([theta, theta_dot, ctrl.internal_state])
-        last_force = [None]
-
-        def closed_loop(t, z):
-            """The plant and the law at (t, z): output, x_dot, theta_ddot, lambda."""
-            plant.set_state(z[:m], z[m : 2 * m])
-            x = z[2 * m :]
-            ev = ctrl.evaluate_compiled(t, plant.q, plant.v, last_force[0], x)
-            if ev is None:
-                reference = ctrl.evaluate(
-                    t, ctrl.robot.state(plant.q.copy(), plant.v.copy()), last_force[0], x
-                )
-                ev = (reference.output, reference.x_dot)
-            lam = plant.multipliers(ev[0].tau_a)
-            if self.measure_force:
-                last_force[0] = lam
-            return ev[0], ev[1], plant.theta_ddot.copy(), lam
-
-        def deriv(t, z):
-            _, x_dot, theta_ddot, _ = closed_loop(t, z)
-            return np.concatenate([z[m : 2 * m], theta_ddot, x_dot])
-
-        with self._progress(n_steps, progress) as bar:
-            for k in range(n_steps + 1):
-                t = k * h
-                out, x_dot, theta_ddot, lam = closed_loop(t, y)
-                now = plant.sample()
-                M_bar = plant.M_bar.copy()
-                self._log_values(
-                    log, t, now.theta, now.theta_dot, now.q, now.closure_residual, out, lam,
-                    lambda M_bar=M_bar: M_bar,
-                )  # fmt: skip
-                if k == n_steps:
-                    break
-                k1 = np.concatenate([y[m : 2 * m], theta_ddot, x_dot])
-                y = rk4(deriv, t, y, h, k1=k1)
-                y[2 * m :] = ctrl.project(y[2 * m :])
-                bar.update()
-        ctrl.internal_state = y[2 * m : 2 * m + n_x]
-        self._closure_max = max(self._closure_max, plant.closure_max)
-
-    def _run_continuous(self, theta, theta_dot, n_steps, log, progress):
-        ctrl, h, m = self.controller, self.plant_step, self.plant.m
-        n_x = ctrl.internal_state.size
-        y = np.concatenate([theta, theta_dot, ctrl.internal_state])
-        last_force = [None]
-
-        def closed_loop(t, z):
-            """Plant and controller at (t, z): state, controller evaluation, dynamics."""
-            state = self._plant_state(z[:m], z[m : 2 * m])
-            ev = ctrl.evaluate(t, self._controller_state(state), last_force[0], z[2 * m :])
-            fd = forward_dynamics(state, ev.output.tau_a)
-            if self.measure_force:
-                last_force[0] = fd.multipliers
-            return state, ev, fd
-
-        def deriv(t, z):
-            _, ev, fd = closed_loop(t, z)
-            return np.concatenate([z[m : 2 * m], fd.theta_ddot, ev.x_dot])
-
-        with self._progress(n_steps, progress) as bar:
-            for k in range(n_steps + 1):
-                t = k * h
-                state, ev, fd = closed_loop(t, y)
-                self._log(log, t, state, ev.output, fd)
-                if k == n_steps:
-                    break
-                k1 = np.concatenate([y[m : 2 * m], fd.theta_ddot, ev.x_dot])
-                y = rk4(deriv, t, y, h, k1=k1)
-                y[2 * m :] = ctrl.project(y[2 * m :])
-                bar.update()
-        ctrl.internal_state = y[2 * m : 2 * m + n_x]
-
-    def _run_pinocchio(self, theta, theta_dot, n_steps, period, log, progress):
-        import pinocchio as pin
-
-        plant, ctrl, h = self.plant, self.controller, self.plant_step
-        solver = PinocchioConstraintSolver(plant, baumgarte=self.baumgarte)
-        start = plant.reduced_state(theta, theta_dot, guess=self._guess)
-        nq, n = plant.nq, plant.n
-        y = np.concatenate([start.q, start.v])
-        model = plant.model
-        tau_prev = np.zeros(plant.n_a)
-        S = plant.S
-
-        def on_manifold(z, dz):
-            """z = (q, v) moved by the tangent dz = (dq, dv): q through pin.integrate."""
-            return np.concatenate([pin.integrate(model, z[:nq], dz[:n]), z[nq:] + dz[n:]])
-
-        with self._progress(n_steps, progress) as bar:
-            for k in range(n_steps + 1):
-                t = k * period
-                q, v = y[:nq], y[nq:]
-                force = solver(q, v, S @ tau_prev).multipliers if self.measure_force else None
-                out = ctrl.step(t, *self._sensor(q, v, force))
-                tau = out.tau_a
-                state = plant.state(q, v)
-                self._closure_max = max(self._closure_max, float(np.abs(state.residual).max()))
-                dyn = solver(q, v, S @ tau)
-                self._log(log, t, state, out, Multipliers(dyn.multipliers))
-                if k == n_steps:
-                    break
-
-                def deriv(_, z, tau=tau):
-                    return np.concatenate([z[nq:], solver(z[:nq], z[nq:], S @ tau).q_ddot])
-
-                k1 = np.concatenate([v, dyn.q_ddot])  # the first stage is known
-                for _ in range(self.substeps):
-                    y = rk4(deriv, 0.0, y, h, k1=k1, add=on_manifold)
-                    k1 = None
-                    residual = plant.residual(y[:nq])
-                    self._closure_max = max(self._closure_max, float(np.abs(residual).max()))
-                tau_prev = tau
-                bar.update()
-
-
-class Multipliers:
-    """Adapter: the pieces of a forward-dynamics result the log needs (internal)."""
-
-    def __init__(self, multipliers: np.ndarray) -> None:
-        self.multipliers = multipliers
+            self._run_sampled(theta, theta_dot, n_steps, period, log, progress)

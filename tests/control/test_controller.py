@@ -183,8 +183,10 @@ def test_bad_configuration_is_rejected(seed_robot):
         ComputedTorqueController(robot, traj, p, period=-0.01)
     with pytest.raises(InvalidInputError, match="K_p"):
         ComputedTorqueController(robot, traj, p, K_p=0.0)
-    with pytest.raises(InvalidInputError, match="positive semi-definite"):
+    with pytest.raises(InvalidInputError, match="adaptation must be a real number >= 0"):
         AdaptiveHybridController(robot, traj, p, adaptation=-1.0)
+    with pytest.raises(InvalidInputError, match="positive semi-definite"):
+        AdaptiveHybridController(robot, traj, p, adaptation=-np.eye(p.size))
     with pytest.raises(InvalidInputError, match="independent coordinates"):
         AdaptiveHybridController(robot, Sinusoid([0, 0, 0], [1, 1, 1], [1, 1, 1]), p)
     with pytest.raises(InvalidInputError, match="parameters must have shape"):

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pcontrol import (
+    ClosureWarning,
     InvalidInputError,
     SingularConfigurationError,
     forward_dynamics,
@@ -99,7 +100,8 @@ def test_computed_torque_step_equals_the_reference(robot, rng):
     def make(**kw):
         return ComputedTorqueController(robot, traj, robot.parameters, **kw)
 
-    both(make, steps)
+    with pytest.warns(ClosureWarning, match="off the loops"):  # once per controller
+        both(make, steps)
 
 
 @pytest.mark.parametrize(

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import json
-from dataclasses import fields
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
-from pcontrol import InvalidInputError, OutputError, SimulationResult
+import pcontrol
+from pcontrol import InvalidInputError, OutputError, SimulationResult, Termination
 from pcontrol.simulation.result import sidecar_path
 
 
@@ -31,14 +32,15 @@ def _result(rng, n=7, m=2, nq=6, n_a=3, k=4, r=1, n_p=66) -> SimulationResult:
         "lyapunov_motion": (n,),
     }
     arrays = {name: rng.normal(size=shape) for name, shape in series.items()}
-    arrays["lyapunov"][2] = np.nan  # not defined for some controllers
+    if n > 2:
+        arrays["lyapunov"][2] = np.nan  # not defined for some controllers
     return SimulationResult(
         robot="redundant_2dof",
         controller="adaptive_hybrid",
         distribution="qp",
         settings={"period": 0.01, "plant_model": "reduced", "faults": None},
         t=np.arange(n) * 0.01,
-        status=np.array(["ok", "saturated", "ok", "infeasible", "ok", "ok", "ok"][:n]),
+        status=np.array(["ok", "saturated", "ok", "infeasible", "ok", "ok", "ok"][:n], dtype=str),
         torque_lower=-np.ones(n_a),
         torque_upper=np.ones(n_a) * 1.5,
         p_true=rng.normal(size=n_p),
@@ -54,6 +56,10 @@ def _assert_same(a: SimulationResult, b: SimulationResult) -> None:
         if isinstance(x, np.ndarray):
             assert x.shape == y.shape, f.name
             assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), f.name
+        elif f.name == "provenance":  # recorded by save() when it was None
+            assert y is not None
+            assert y["pcontrol"] == pcontrol.__version__
+            assert x is None or x == y
         else:
             assert x == y, f.name
 
@@ -67,6 +73,38 @@ def test_save_then_load_gives_the_same_run(tmp_path, rng, suffix):
     meta = json.loads(sidecar_path(path).read_text())
     assert meta["metrics"]["controller"] == "adaptive_hybrid"
     assert sidecar_path(path).name == f"run{suffix}.json"
+    assert meta["provenance"]["dependencies"]["pin"]  # what produced the run
+    assert meta["termination"] == {
+        "reason": "completed",
+        "message": "",
+        "time_s": None,
+        "error": None,
+    }
+    assert meta["metrics"]["termination"]["reason"] == "completed"
+    again = back.save(tmp_path / f"again{suffix}")  # the first provenance is kept
+    assert json.loads(sidecar_path(again).read_text())["provenance"] == meta["provenance"]
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".csv"])
+def test_a_stopped_run_round_trips_with_its_termination(tmp_path, rng, suffix):
+    """A run that left the workspace: its termination comes back, and an empty run (it
+    stopped at its first instant) saves and loads too."""
+    stopped = Termination("left_workspace", "AssemblyError: no solution", 0.03, "AssemblyError")
+    result = replace(_result(rng), termination=stopped)
+    back = SimulationResult.load(result.save(tmp_path / f"run{suffix}"))
+    _assert_same(result, back)
+    assert back.termination == stopped
+    assert back.metrics()["termination"]["time_s"] == 0.03
+    assert "termination='left_workspace' at 0.03 s" in repr(back)
+    empty = _result(rng, n=0)
+    empty = replace(empty, termination=Termination("controller_error", "boom", 0.0, "X"))
+    back = SimulationResult.load(empty.save(tmp_path / f"empty{suffix}"))
+    _assert_same(empty, back)
+    metrics = back.metrics()
+    assert metrics["samples"] == 0
+    assert metrics["rms_error_rad"] is None
+    assert metrics["termination"]["reason"] == "controller_error"
+    json.dumps(metrics, allow_nan=False)  # no NaN in what a JSON file gets
 
 
 @pytest.mark.parametrize("r", [0, 2])

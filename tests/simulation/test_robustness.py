@@ -85,7 +85,7 @@ def test_singularity_policies(seed):
         warnings.simplefilter("error")
         out = controller(seed, near, "ignore").step(0.0, q, v)
     assert out.conditioning is None
-    with pytest.raises(InvalidInputError, match="singularity policy"):
+    with pytest.raises(InvalidInputError, match="singularity_policy"):
         controller(seed, near, "pray")
 
 

@@ -164,7 +164,7 @@ def test_bad_simulation_input(plant):
     ctrl = AdaptiveHybridController(plant, paper_trajectory(), plant.parameters)
     with pytest.raises(InvalidInputError, match="whole multiple"):
         Simulator(plant, ctrl, plant_step=0.003)
-    with pytest.raises(InvalidInputError, match="plant model"):
+    with pytest.raises(InvalidInputError, match="plant_model"):
         Simulator(plant, ctrl, plant_model="magic")
     with pytest.raises(InvalidInputError, match="duration"):
         Simulator(plant, ctrl).run(0.0)
