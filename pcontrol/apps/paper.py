@@ -9,7 +9,9 @@
 * ``computed_torque_exact_model``: computed torque with the true model (the reference);
 
 then writes the figures, ``metrics.json`` and each run's time series (``runs/*.npz``), and
-prints the metrics as a table. The robot is the paper's by default; any bundled robot or
+prints the metrics as a table. A run that stops early (it left the workspace, its
+controller failed) is kept with the samples it has: its termination is in the table's last
+column and in ``metrics.json`` (``runs[i]["termination"]``), and the other runs go on. The robot is the paper's by default; any bundled robot or
 description file (``--robot``) follows its own reference trajectory
 (:meth:`pcontrol.Robot.reference_trajectory`: for the seed robot, the paper's), with the
 redistributions valid for its redundancy r (``exact_bounded`` only where r <= 1). The
@@ -210,6 +212,16 @@ def format_table(metrics: Sequence[dict[str, Any]]) -> str:
     def join(values, scale=1.0, spec=".3g") -> str:
         return ", ".join(f"{scale * v:{spec}}" for v in values)
 
+    def end(m) -> str:
+        termination = m.get("termination") or {"reason": "completed"}
+        if termination["reason"] == "completed":
+            return "completed"
+        time = termination.get("time_s")
+        return termination["reason"] + ("" if time is None else f" at {time:.3g} s")
+
+    def errors(values, scale=1e3) -> str:
+        return "-" if values is None else join(values, scale)
+
     header = (
         "controller",
         "distribution",
@@ -220,18 +232,20 @@ def format_table(metrics: Sequence[dict[str, Any]]) -> str:
         "viol.",
         "closure",
         "lambda rms",
+        "run",
     )
     rows = [
         (
             m["controller"],
             m["distribution"],
-            join(m["rms_error_rad"], 1e3),
-            join(m["rms_error_last_second_rad"], 1e3),
-            f"{1e3 * max(m['max_abs_error_rad']):.3g}",
+            errors(m["rms_error_rad"]),
+            errors(m["rms_error_last_second_rad"]),
+            "-" if m["max_abs_error_rad"] is None else f"{1e3 * max(m['max_abs_error_rad']):.3g}",
             join(m["peak_abs_torque_Nm"], spec=".3f"),
             f"{m['limit_violation_Nm']:.2g}",
             f"{m['closure_residual_max']:.1e}",
             f"{m['constraint_force_rms_N']:.3f}",
+            end(m),
         )
         for m in metrics
     ]
@@ -239,8 +253,8 @@ def format_table(metrics: Sequence[dict[str, Any]]) -> str:
 
     def line(row) -> str:
         left = [f"{row[i]:<{widths[i]}}" for i in range(2)]
-        right = [f"{row[i]:>{widths[i]}}" for i in range(2, len(row))]
-        return "  ".join(left + right)
+        right = [f"{row[i]:>{widths[i]}}" for i in range(2, len(row) - 1)]
+        return "  ".join([*left, *right, row[-1]]).rstrip()
 
     lines = [line(header)]
     lines.append("-" * len(lines[0]))
@@ -314,10 +328,11 @@ def reproduce(
         results = run_scenario(scenario, jobs=jobs, progress=progress)
         for res in results:
             res.save(folder / "runs" / f"{res.controller}-{res.distribution}.npz")
-        if figures:
+        drawn = [r for r in results if r.t.size >= 2]  # a run stopped at once has no curve
+        if figures and drawn:
             with warnings.catch_warnings():  # many parameter names: a crowded legend
                 warnings.filterwarnings("ignore", "Tight layout not applied")
-                _figures(robot, results, folder, gif)
+                _figures(robot, drawn, folder, gif)
         metrics = {
             "scenario": {
                 k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(scenario).items()

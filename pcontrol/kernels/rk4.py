@@ -7,6 +7,11 @@ The compiled twin of :func:`pcontrol.simulation.integrators.rk4` for the
 \tfrac h2k_2`, :math:`y_0 + hk_3`, and after the fourth stage to
 :math:`y_0 + \tfrac h6(k_1 + 2k_2 + 2k_3 + k_4)`.
 
+:func:`parametrisation` gives the closure residual and det(A_d) at the plant's q: a
+plant whose loops are not solved leaves the workspace of its parametrisation when det(A_d)
+changes sign (it crossed a parametrisation singularity, the reduced plant's assembly
+would fail there).
+
 Imports: numpy, :mod:`pcontrol.kernels` (_jit, kinematics).
 """
 
@@ -15,13 +20,14 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit, structure
-from .kinematics import closure_residual
+from .kinematics import closure_jacobian, closure_residual, factor_dependent, frame_jacobians
 
 __all__ = [
     "INTEGRATOR_FIELDS",
     "Integrator",
     "constraint_stage",
     "new_integrator",
+    "parametrisation",
     "residual_max",
 ]
 
@@ -70,3 +76,28 @@ def constraint_stage(rec, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
 def residual_max(kin) -> float:
     """max |H(q)| from the placements (after ``pin.forwardKinematics``)."""
     return closure_residual(kin)
+
+
+@jit
+def parametrisation(kin, out: np.ndarray) -> None:
+    """out = [max |H(q)|, det(A_d)] after ``pin.computeJointJacobians`` at q.
+
+    det(A_d) from the LU of A_d (0 when exactly singular).
+    """
+    frame_jacobians(kin)
+    closure_jacobian(kin)
+    residual = kin.residual
+    err = 0.0
+    for i in range(residual.shape[0]):
+        err = max(err, abs(residual[i]))
+    out[0] = err
+    if factor_dependent(kin):
+        out[1] = 0.0
+        return
+    det = 1.0
+    lu, piv = kin.lu, kin.piv
+    for i in range(lu.shape[0]):
+        det *= lu[i, i]
+        if piv[i] != i:
+            det = -det
+    out[1] = det

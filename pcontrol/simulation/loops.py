@@ -154,8 +154,23 @@ class SimulationLoops:
                     )
                 )
 
-    def _check_closed(self, t: float, residual: float) -> None:
-        """Stop as left_workspace when an unsolved plant's loops open (residual > 1e-3)."""
+    def _check_closed(self, t: float, residual: float, det: float, det0: float) -> None:
+        """Stop as left_workspace when an unsolved plant leaves the closed chain's workspace.
+
+        Its loops opened (residual > 1e-3), or it crossed a parametrisation singularity
+        (det(A_d) changed sign since the start: the reduced plant's assembly fails there).
+        """
+        if not det * det0 > 0:
+            raise RunStopped(
+                Termination(
+                    "left_workspace",
+                    f"the plant crossed a parametrisation singularity before t = {t:.6g} s "
+                    f"(det(A_d) went from {det0:.3g} to {det:.3g}): the independent "
+                    "coordinates no longer determine its configuration in its assembly mode",
+                    t,
+                    None,
+                )
+            )
         if not residual <= LEFT_WORKSPACE_RESIDUAL:
             raise RunStopped(
                 Termination(
@@ -299,6 +314,7 @@ class SimulationLoops:
         start = robot.reduced_state(theta, theta_dot, guess=self._guess)
         plant = ConstraintPlant(robot, self.plant_step, self.baumgarte, wrenches=self._wrenches)
         plant.start(start.q, start.v)
+        det0 = plant.closure()[1]
         tau_prev = np.zeros(robot.n_a)
         idx_i, qidx_i = robot.idx_i, robot.qidx_i
         try:
@@ -308,9 +324,9 @@ class SimulationLoops:
                     self._now = t
                     plant.time = t
                     q, v = plant.q.copy(), plant.v.copy()
-                    residual = plant.residual()
+                    residual, det = plant.closure()
                     self._closure_max = max(self._closure_max, residual)
-                    self._check_closed(t, residual)
+                    self._check_closed(t, residual, det, det0)
                     force = plant.dynamics(tau_prev)[1] if self.measure_force else None
                     if self.faults is None:
                         out = self._control(t, q, v, force)
@@ -342,6 +358,8 @@ class SimulationLoops:
         y = np.concatenate([start.q, start.v])
         model = plant.model
         tau_prev = np.zeros(plant.n_a)
+        idx_d = plant.idx_d
+        det0 = float(np.linalg.det(start.A[:, idx_d]))
 
         def on_manifold(z, dz):
             """z = (q, v) moved by the tangent dz = (dq, dv): q through pin.integrate."""
@@ -356,7 +374,7 @@ class SimulationLoops:
                     state = plant.state(q, v)
                     residual = float(np.abs(state.residual).max(initial=0.0))
                     self._closure_max = max(self._closure_max, residual)
-                    self._check_closed(t, residual)
+                    self._check_closed(t, residual, float(np.linalg.det(state.A[:, idx_d])), det0)
                     force = None
                     if self.measure_force:
                         force = solver(q, v, self._joint_torques(tau_prev, t, q, v)).multipliers
@@ -523,7 +541,8 @@ class SimulationLoops:
         plant = MujocoPlant(robot, timestep=self.plant_step)
         start = robot.reduced_state(theta, theta_dot, guess=self._guess)
         plant.reset(start.q, start.v)
-        idx_i, qidx_i = robot.idx_i, robot.qidx_i
+        idx_i, qidx_i, idx_d = robot.idx_i, robot.qidx_i, robot.idx_d
+        det0 = float(np.linalg.det(start.A[:, idx_d]))
         wrenches = self._wrenches
         try:
             with self._progress(n_steps, progress) as bar:
@@ -531,9 +550,12 @@ class SimulationLoops:
                     t = k * period
                     self._now = t
                     q, v = plant.q, plant.v
-                    residual = float(np.abs(robot.residual(q)).max(initial=0.0))
+                    measured = robot.state(q, v)
+                    residual = float(np.abs(measured.residual).max(initial=0.0))
                     self._closure_max = max(self._closure_max, residual)
-                    self._check_closed(t, residual)
+                    self._check_closed(
+                        t, residual, float(np.linalg.det(measured.A[:, idx_d])), det0
+                    )
                     if wrenches is not None:
                         plant.apply_generalized(wrenches.at(t, q, v))
                     force = plant.closure_forces() if self.measure_force else None
@@ -543,7 +565,7 @@ class SimulationLoops:
                     lam = plant.closure_forces()
                     self._log_values(
                         log, t, q[qidx_i], v[idx_i], q, residual, out, lam,
-                        lambda q=q, v=v: robot.state(q, v).M_bar,
+                        lambda measured=measured: measured.M_bar,
                     )  # fmt: skip
                     if k == n_steps:
                         break

@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from ..kernels import JIT_ENABLED, compiled
 from ..kernels import dynamics as kd
-from ..kernels.rk4 import constraint_stage, new_integrator, residual_max
+from ..kernels.rk4 import constraint_stage, new_integrator, parametrisation, residual_max
 from ..model import PinocchioConstraintSolver, Robot
 from ..model.assembly import assemble
 from ..model.fused import FusedKinematics, joint_axes, motions_view
@@ -359,6 +359,18 @@ class ConstraintPlant:
         self.integrator = new_integrator((np.zeros((4, 2 * n)), np.zeros(2 * n), float(h), 0))
         self._stage = compiled(constraint_stage, self.integrator, self.q, self.v, self.v)
         self._residual = compiled(residual_max, self.kin.record)
+        self._check = np.zeros(2)
+        self._parametrisation = compiled(parametrisation, self.kin.record, self._check)
+
+    def closure(self) -> tuple[float, float]:
+        """(max |H(q)| [m or rad], det(A_d)) at the current q.
+
+        A_d: the closure Jacobian's columns of the dependent coordinates; its determinant
+        changes sign where the plant crosses a parametrisation singularity.
+        """
+        pin.computeJointJacobians(self.model, self.kin.data, self.q)
+        self._parametrisation(self.kin.record, self._check)
+        return float(self._check[0]), float(self._check[1])
 
     def start(self, q0: np.ndarray, v0: np.ndarray, t: float = 0.0) -> None:
         """Start at (q0, v0) at time t [s]."""

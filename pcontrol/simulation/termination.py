@@ -27,9 +27,10 @@ TERMINATIONS = (
 
 * ``"completed"``: the whole duration was simulated;
 * ``"left_workspace"``: the plant could not be assembled any more (an
-  :class:`~pcontrol.AssemblyError` or an exactly singular A_d in the reduced plant; the
-  constraint-dynamics and MuJoCo plants, whose loops are not solved, stop when the closure
-  residual exceeds 1e-3 [m or rad]);
+  :class:`~pcontrol.AssemblyError` or an exactly singular A_d in the reduced plant); the
+  constraint-dynamics and MuJoCo plants, whose loops are not solved, stop when they cross
+  a parametrisation singularity (det(A_d) changed sign since the start: where the reduced
+  plant's assembly fails) or when the closure residual exceeds 1e-3 [m or rad];
 * ``"controller_error"``: ``controller.step`` raised (any exception but a warning turned
   into an error), or returned torques that are not finite, of the wrong shape or outside
   the limits;
