@@ -11,8 +11,8 @@
 then writes the figures, ``metrics.json`` and each run's time series (``runs/*.npz``), and
 prints the metrics as a table. A run that stops early (it left the workspace, its
 controller failed) is kept with the samples it has: its termination is in the table's last
-column and in ``metrics.json`` (``runs[i]["termination"]``), and the other runs go on. The robot is the paper's by default; any bundled robot or
-description file (``--robot``) follows its own reference trajectory
+column and in ``metrics.json`` (``runs[i]["termination"]``), and the other runs go on.
+The robot is the paper's by default; any bundled robot or description file (``--robot``) follows its own reference trajectory
 (:meth:`pcontrol.Robot.reference_trajectory`: for the seed robot, the paper's), with the
 redistributions valid for its redundancy r (``exact_bounded`` only where r <= 1). The
 results are written into a temporary folder next to ``DIR`` and moved into place
@@ -253,8 +253,8 @@ def format_table(metrics: Sequence[dict[str, Any]]) -> str:
 
     def line(row) -> str:
         left = [f"{row[i]:<{widths[i]}}" for i in range(2)]
-        right = [f"{row[i]:>{widths[i]}}" for i in range(2, len(row) - 1)]
-        return "  ".join([*left, *right, row[-1]]).rstrip()
+        right = [f"{row[i]:>{widths[i]}}" for i in range(2, len(row))]
+        return "  ".join(left + right)
 
     lines = [line(header)]
     lines.append("-" * len(lines[0]))

@@ -65,6 +65,7 @@ class SimulationLoops:
     _now: float
     _name: str
     _p_true: np.ndarray
+    _reference: Any
 
     # ------------------------------------------------------------------ helpers
     def _control(self, t: float, q: np.ndarray, v: np.ndarray, force: Any) -> ControlOutput:
@@ -126,7 +127,7 @@ class SimulationLoops:
             return RunStopped(
                 Termination(
                     "non_finite",
-                    f"the plant's state is not finite while integrating from t = {t:.6g} s "
+                    f"the plant's state is not finite while integrating to t = {t:.6g} s "
                     f"({type(exc).__name__}: {exc})",
                     t,
                     type(exc).__name__,
@@ -138,18 +139,24 @@ class SimulationLoops:
             else "plant_error"
         )
         return RunStopped(
-            Termination(reason, f"{type(exc).__name__}: {exc}", t, type(exc).__name__)
+            Termination(
+                reason,
+                f"integrating to t = {t:.6g} s: {type(exc).__name__}: {exc}",
+                t,
+                type(exc).__name__,
+            )
         )
 
     def _check_finite(self, t: float, *state: np.ndarray) -> None:
-        """Stop as non_finite when the plant's state is not finite (after a period)."""
+        """Stop as non_finite when the plant's state (or a stage's) is not finite."""
         for x in state:
             if not np.all(np.isfinite(x)):
                 raise RunStopped(
                     Termination(
                         "non_finite",
-                        f"the plant's state is not finite after integrating to t = {t:.6g} s",
-                        t,
+                        f"the plant's state is not finite integrating to t = {self._now:.6g} s "
+                        f"(at t = {t:.6g} s)",
+                        self._now,
                         None,
                     )
                 )
@@ -199,6 +206,8 @@ class SimulationLoops:
     def _log_values(self, log, t, theta, theta_dot, q, residual, out, multipliers, M_bar):
         """Log an instant; ``M_bar()`` gives the plant's reduced inertia (for V)."""
         ctrl = self.controller
+        if out.reference is None and self._reference is not None:
+            out = out._replace(reference=self._reference(t))
         if isinstance(ctrl, AdaptiveHybridController):
             lyap = ctrl.lyapunov(out, M_bar(), self._p_true)
             v_total, v_motion = lyap.total, lyap.motion
@@ -256,11 +265,13 @@ class SimulationLoops:
                         break
 
                     def deriv(ts, z, tau_a=tau_a):
+                        self._check_finite(ts, z)
                         s = self._plant_state(z[:m], z[m:])
                         tau = self._joint_torques(tau_a, ts, s.q, s.v)
                         return np.concatenate([z[m:], forward_dynamics(s, tau=tau).theta_ddot])
 
                     k1 = np.concatenate([y[m:], fd.theta_ddot])  # the first stage is known
+                    self._now = t + period  # the instant the integration must reach
                     for sub in range(self.substeps):
                         y = rk4(deriv, t + sub * h, y, h, k1=k1)
                         k1 = None
@@ -298,6 +309,7 @@ class SimulationLoops:
                     )  # fmt: skip
                     if k == n_steps:
                         break
+                    self._now = t + period
                     plant.advance(tau, self.substeps)
                     self._check_finite(t + period, plant.ys, plant.q)
                     tau_prev = tau
@@ -340,6 +352,7 @@ class SimulationLoops:
                     )  # fmt: skip
                     if k == n_steps:
                         break
+                    self._now = t + period
                     plant.advance(tau, self.substeps, a0)
                     self._closure_max = max(self._closure_max, plant.closure_max)
                     self._check_finite(t + period, plant.q, plant.v)
@@ -389,10 +402,12 @@ class SimulationLoops:
                         break
 
                     def deriv(ts, z, tau_a=tau_a):
+                        self._check_finite(ts, z)
                         tau = self._joint_torques(tau_a, ts, z[:nq], z[nq:])
                         return np.concatenate([z[nq:], solver(z[:nq], z[nq:], tau).q_ddot])
 
                     k1 = np.concatenate([v, dyn.q_ddot])  # the first stage is known
+                    self._now = t + period
                     for sub in range(self.substeps):
                         y = rk4(deriv, t + sub * h, y, h, k1=k1, add=on_manifold)
                         k1 = None
@@ -422,6 +437,7 @@ class SimulationLoops:
 
         def closed_loop(t, z):
             """The plant and the law at (t, z): output, x_dot, theta_ddot, lambda."""
+            self._check_finite(t, z)
             plant.set_state(z[:m], z[m : 2 * m], t)
             x = z[2 * m :]
             ev = self._evaluate_compiled(t, plant.q, plant.v, last_force[0], x)
@@ -449,6 +465,7 @@ class SimulationLoops:
                     if k == n_steps:
                         break
                     k1 = np.concatenate([y[m : 2 * m], theta_ddot, x_dot])
+                    self._now = t + h
                     y = rk4(deriv, t, y, h, k1=k1)
                     y[2 * m :] = ctrl.project(y[2 * m :])
                     self._check_finite(t + h, y)
@@ -487,6 +504,7 @@ class SimulationLoops:
 
         def closed_loop(t, z):
             """Plant and controller at (t, z): state, controller evaluation, dynamics."""
+            self._check_finite(t, z)
             state = self._plant_state(z[:m], z[m : 2 * m])
             ctrl_state = state
             if ctrl.robot is not self.plant:
@@ -524,6 +542,7 @@ class SimulationLoops:
                     if k == n_steps:
                         break
                     k1 = np.concatenate([y[m : 2 * m], fd.theta_ddot, ev.x_dot])
+                    self._now = t + h
                     y = rk4(deriv, t, y, h, k1=k1)
                     y[2 * m :] = ctrl.project(y[2 * m :])
                     self._check_finite(t + h, y)
@@ -569,6 +588,7 @@ class SimulationLoops:
                     )  # fmt: skip
                     if k == n_steps:
                         break
+                    self._now = t + period
                     if wrenches is None:
                         plant.step(tau, period)
                     else:  # the wrenches held over each MuJoCo step, at its start

@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from ..control import ContinuousController, Controller, HybridControllerBase
+from ..control.measurement import reference_sample
 from ..control.options import as_period, optional_flag
 from ..errors import AssemblyError, InvalidInputError, SingularConfigurationError
 from ..kernels import JIT_ENABLED
@@ -270,6 +271,11 @@ class Simulator(SimulationLoops):
         self._p_true = plant.parameters
         self._trusted = isinstance(controller, HybridControllerBase)
         self._name = str(getattr(controller, "name", type(controller).__name__))
+        trajectory = getattr(controller, "trajectory", None)
+        self._reference = None  # logged when a controller's output gives no reference
+        if trajectory is not None:
+            m = plant.m
+            self._reference = lambda t: reference_sample(trajectory, t, m)
         self._now = 0.0
 
     def __repr__(self) -> str:

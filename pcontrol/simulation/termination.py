@@ -47,8 +47,9 @@ class Termination:
     Attributes:
         reason: One of :data:`TERMINATIONS`.
         message: What happened (the error's message; empty for ``completed``).
-        time: The time [s] at which the run stopped (the end for ``completed``); the
-            samples logged are those before it.
+        time: The first instant [s] that could not be logged (the controller failed
+            there, or the plant could not be integrated up to it); the samples are those
+            before it. For ``completed``: the last instant.
         error: The exception's class name, if one stopped the run.
     """
 

@@ -246,11 +246,11 @@ def _assert_aligned(table: str, rows: int) -> None:
     assert set(rule) == {"-"}
     assert len(body) == rows
     spans = _field_spans(header)
-    assert len(spans) == 9
+    assert len(spans) == 10  # the last: how the run ended
     for line in body:
         assert len(line) == len(header), line
         fields = _field_spans(line)
-        assert len(fields) == 9, line
+        assert len(fields) == 10, line
         assert [f[0] for f in fields[:2]] == [s[0] for s in spans[:2]]  # left-aligned
         assert [f[1] for f in fields[2:]] == [s[1] for s in spans[2:]]  # right-aligned
 

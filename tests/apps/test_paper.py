@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from pcontrol import SimulationResult
 from pcontrol.apps.cli import main
 from pcontrol.apps.paper import CONTROLLER_ROLES, PaperScenario
 
@@ -88,3 +89,38 @@ def test_reproduce_options(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["scenario"]["variant"] == "vertical"
     assert [r["distribution"] for r in metrics["runs"]] == ["qp"] * 4
+
+
+def test_a_run_that_leaves_the_workspace_is_reported_and_the_others_go_on(tmp_path, capsys):
+    """At 0.3 N m the non-adaptive baseline leaves the workspace at 3.4 s: its row says so,
+    metrics.json has its termination and its partial run, the other runs complete."""
+    out = tmp_path / "results"
+    argv = [
+        "reproduce",
+        "--out",
+        str(out),
+        "--torque-limit",
+        "0.3",
+        "--distribution",
+        "exact_bounded",
+        "--duration",
+        "3.6",
+        "--no-progress",
+        "--no-figures",
+    ]
+    assert main(argv) == 0
+    table = capsys.readouterr().out
+    rows = {line.split()[0]: line for line in table.splitlines()[2:6]}
+    assert rows["non_adaptive"].endswith("left_workspace at 3.36 s")
+    assert rows["adaptive_hybrid"].endswith("completed")
+    runs = {r["controller"]: r for r in json.loads((out / "metrics.json").read_text())["runs"]}
+    stopped = runs["non_adaptive"]["termination"]
+    assert stopped["reason"] == "left_workspace"
+    assert stopped["error"] == "AssemblyError"
+    assert 3.3 < stopped["time_s"] < 3.4
+    assert runs["non_adaptive"]["samples"] == 337  # t = 0 .. 3.36 s
+    assert runs["adaptive_hybrid"]["termination"]["reason"] == "completed"
+    assert runs["adaptive_hybrid"]["samples"] == 361
+    saved = SimulationResult.load(out / "runs" / "non_adaptive-exact_bounded.npz")
+    assert saved.termination.reason == "left_workspace"
+    assert saved.t.size == 337
