@@ -12,11 +12,11 @@ then writes the figures, ``metrics.json`` and each run's time series (``runs/*.n
 prints the metrics as a table. A run that stops early (it left the workspace, its
 controller failed) is kept with the samples it has: its termination is in the table's last
 column and in ``metrics.json`` (``runs[i]["termination"]``), and the other runs go on.
-The robot is the paper's by default; any bundled robot or description file (``--robot``) follows its own reference trajectory
-(:meth:`pcontrol.Robot.reference_trajectory`: for the seed robot, the paper's), with the
-redistributions valid for its redundancy r (``exact_bounded`` only where r <= 1). The
-results are written into a temporary folder next to ``DIR`` and moved into place
-(:mod:`pcontrol.apps.output`).
+The robot is the paper's by default; any bundled robot or description file (``--robot``)
+follows its own reference trajectory (:meth:`pcontrol.Robot.reference_trajectory`: for
+the seed robot, the paper's), with the redistributions valid for its redundancy r
+(``exact_bounded`` only where r <= 1). The results are written into a temporary folder
+next to ``DIR`` and moved into place (:mod:`pcontrol.apps.output`).
 """
 
 from __future__ import annotations
