@@ -24,7 +24,7 @@ For desired independent accelerations :math:`\ddot{\tilde\theta}` at a state (q,
    body 2 of each closure, world axes).
 
 Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`, :mod:`pcontrol.model`,
-:mod:`pcontrol.distribution`.
+:mod:`pcontrol.distribution`, :mod:`pcontrol.control.options`.
 """
 
 from __future__ import annotations
@@ -34,11 +34,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..distribution import DistributionProblem, DistributionStatus, make_distributor
+from ..distribution import DistributionProblem, DistributionStatus
 from ..errors import InvalidInputError
 from ..model import State
 from ..model.parameters import n_parameters
-from ..validation import as_spd, as_vector
+from ..validation import LARGEST, as_scalar, as_vector
+from .options import as_gain, check_robot, resolve_distributor
 
 __all__ = ["InverseDynamics", "inverse_dynamics"]
 
@@ -67,21 +68,6 @@ class InverseDynamics(NamedTuple):
     status: DistributionStatus
     theta_ddot: np.ndarray
     motion_residual: float
-
-
-def _distributor(distribution: Any, options: dict | None) -> Any:
-    if isinstance(distribution, str):
-        return make_distributor(distribution, **(options or {}))
-    if options or not callable(distribution):
-        raise InvalidInputError(
-            "distribution must be a name ('min_norm', 'exact_bounded', 'qp'; options in "
-            "distribution_options) or a distributor object called with a DistributionProblem, "
-            f"got {distribution!r} with options {options}",
-            name="distribution",
-            expected=("min_norm", "exact_bounded", "qp", "a distributor"),
-            received=distribution,
-        )
-    return distribution
 
 
 def inverse_dynamics(
@@ -119,32 +105,35 @@ def inverse_dynamics(
         The torques, u, the closure forces, gamma, the status and the realised motion.
 
     Raises:
-        InvalidInputError: Wrong shapes, non-finite values, a negative force weight, an
-            unknown distribution.
+        InvalidInputError: Not a State, wrong shapes, non-finite values or beyond 1e150, a
+            negative force weight, an unknown distribution or option, a robot with fewer
+            actuators than degrees of freedom (no torques realise every motion).
         SolverNotInstalledError: A QP solver that is not installed.
     """
-    robot = state.robot
-    theta_ddot = as_vector(theta_ddot, robot.m, "theta_ddot")
-    distributor = _distributor(distribution, distribution_options)
-    p = None if parameters is None else as_vector(parameters, n_parameters(robot.model), "p")
+    if not isinstance(state, State):
+        raise InvalidInputError(
+            f"state must be a pcontrol.State (robot.state(q, v)), got {type(state).__name__}",
+            name="state",
+            expected="State",
+            received=type(state).__name__,
+        )
+    robot = check_robot(state.robot, "inverse_dynamics")
+    theta_ddot = as_vector(theta_ddot, robot.m, "theta_ddot", magnitude=LARGEST)
+    _, distributor = resolve_distributor(distribution, distribution_options, robot)
+    p = None
+    if parameters is not None:
+        p = as_vector(parameters, n_parameters(robot.model), "parameters", magnitude=LARGEST)
     J, drift = state.J, state.J_dot @ state.theta_dot
     h = _open_tree_force(state, J @ theta_ddot + drift, p)
     u = J.T @ h
     M_bar = state.M_bar if p is None else state.reduced_inertia(p)
     G = g = None
+    rho = as_scalar(force_weight, "force_weight", minimum=0.0, maximum=LARGEST)
     if force is not None:
-        lam_d = as_vector(force, robot.k, "force")
-        rho = float(force_weight)
-        if not (np.isfinite(rho) and rho >= 0):
-            raise InvalidInputError(
-                f"force_weight must be >= 0, got {force_weight}",
-                name="force_weight",
-                expected=">= 0",
-                received=force_weight,
-            )
+        lam_d = as_vector(force, robot.k, "force", magnitude=LARGEST)
         L, scale = state.force_map, np.sqrt(rho)
         G, g = scale * (L @ robot.S), scale * (L @ h - lam_d)
-    W = None if torque_weight is None else as_spd(torque_weight, robot.n_a, "torque_weight")
+    W = None if torque_weight is None else as_gain(torque_weight, robot.n_a, "torque_weight")
     problem = DistributionProblem.build(
         state.J_a,
         u,
@@ -158,6 +147,15 @@ def inverse_dynamics(
     )
     result = distributor(problem)
     tau = result.tau_a
+    if not (np.all(np.isfinite(tau)) and np.all(np.abs(u) <= LARGEST)):
+        raise InvalidInputError(
+            f"inverse_dynamics overflows at this state (max |v| = "
+            f"{float(np.abs(state.v).max(initial=0.0)):.3g}, max |theta_ddot| = "
+            f"{float(np.abs(theta_ddot).max(initial=0.0)):.3g}): no finite torques",
+            name="theta_ddot",
+            expected="a motion with finite torques",
+            received=theta_ddot,
+        )
     achieved = theta_ddot
     if result.status != DistributionStatus.OK:
         achieved = theta_ddot + np.linalg.solve(M_bar, state.J_a.T @ tau - u)

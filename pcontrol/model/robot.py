@@ -54,11 +54,12 @@ class Robot:
         model: Pinocchio model of the open tree. It is copied.
         closures: The loop closures.
         actuated_joints: Names of the actuated one-DoF joints (their order is the order of
-            ``tau_a``).
+            ``tau_a``); empty for a passive mechanism.
         independent_joints: Names of the m independent coordinates (one-DoF joints). If
             ``None``, chosen among the actuated joints: the combination with the smallest
             condition number of A_d at the home pose (all combinations are tried when there
-            are at most 5000, otherwise a column-pivoted QR of A picks the dependent ones).
+            are at most 5000, otherwise, or with fewer actuators than m, a column-pivoted
+            QR of A picks the dependent ones).
         torque_limits: ``(lower, upper)`` arrays of shape (n_a,) [N m or N], or one
             scalar/array ``effort`` meaning ``(-effort, effort)``. ``None`` takes
             ``model.effortLimit`` of the actuated joints.
@@ -80,9 +81,14 @@ class Robot:
 
     Raises:
         RobotDescriptionError: On unknown names, closures between frames of one body,
-            dependent closure rows, fewer actuators than degrees of freedom, independent
-            coordinates that do not parametrise the loops, or a loop that cannot close near
-            the home guess (:class:`~pcontrol.errors.LoopClosureError`).
+            dependent closure rows, independent coordinates that do not parametrise the
+            loops, or a loop that cannot close near the home guess
+            (:class:`~pcontrol.errors.LoopClosureError`).
+
+    Fewer actuators than degrees of freedom (n_a < m, even none) make a valid robot: an
+    under-actuated or passive mechanism, with kinematics, dynamics, forward dynamics and
+    simulation (:class:`pcontrol.OpenLoop`); the controllers that set every generalised
+    force refuse it.
     """
 
     def __init__(
@@ -115,16 +121,14 @@ class Robot:
             self._model.gravity.linear = as_vector(gravity, 3, "gravity")
 
         # --- actuation --------------------------------------------------------------
-        self._actuated = tuple(actuated_joints)
-        if not self._actuated:
-            raise RobotDescriptionError(f"{where}: no actuated joints given", robot=self._name)
+        self._actuated = tuple(actuated_joints)  # may be empty: a passive mechanism
         if len(set(self._actuated)) != len(self._actuated):
             raise RobotDescriptionError(
                 f"{where}: actuated joints repeated: {self._actuated}", robot=self._name
             )
         indices = [one_dof_indices(self._model, j, where) for j in self._actuated]
-        self._idx_a = np.array([v for v, _ in indices])
-        self._qidx_a = np.array([q for _, q in indices])
+        self._idx_a = np.array([v for v, _ in indices], dtype=int)
+        self._qidx_a = np.array([q for _, q in indices], dtype=int)
         if armature is not None:
             arm = as_vector(armature, len(self._actuated), "armature")
             if np.any(arm < 0):
@@ -152,14 +156,6 @@ class Robot:
                 k=self._k,
                 n=n,
             )
-        if len(self._actuated) < self._m:
-            raise RobotDescriptionError(
-                f"{where}: {len(self._actuated)} actuators for {self._m} degrees of freedom; "
-                "a parallel manipulator needs at least as many actuators as DOF",
-                n_a=len(self._actuated),
-                m=self._m,
-            )
-
         # --- home: onto the manifold, rank, independent coordinates, assembly ---------
         q_guess = resolve_configuration(self._model, home, "home", where)
         q0, a_home = assembly.close_loops(self._model, self._kinematics, q_guess, self._data, where)
@@ -286,7 +282,7 @@ class Robot:
 
     @property
     def r(self) -> int:
-        """Degree of redundancy, ``n_a - m``."""
+        """Degree of redundancy, ``n_a - m`` (negative for an under-actuated mechanism)."""
         return self.n_a - self._m
 
     @property

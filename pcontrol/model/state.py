@@ -164,8 +164,11 @@ class State:
     def actuation_null_space(self) -> np.ndarray:
         """N_a (n_a, r): orthonormal basis of null(J_a^T), the internal-force directions.
 
-        The basis both paths share (:func:`pcontrol.kernels.canonical.null_space_basis`).
+        The basis both paths share (:func:`pcontrol.kernels.canonical.null_space_basis`);
+        (n_a, 0) for a robot with fewer actuators than degrees of freedom.
         """
+        if self.robot.n_a < self.robot.m:
+            return np.zeros((self.robot.n_a, 0))
         return null_space_basis(self.J_a)
 
     @cached_property
@@ -177,7 +180,7 @@ class State:
         columns, orthonormalised.
         """
         robot = self.robot
-        if robot.r == 0:
+        if robot.r <= 0:
             return np.zeros((robot.k, 0))
         D = self.force_map[:, robot.idx_a] @ self.actuation_null_space
         if robot.r == 1:
@@ -201,12 +204,17 @@ class State:
 
     @cached_property
     def conditioning(self) -> Conditioning:
-        """Condition numbers of A_d (parametrisation) and J_a (actuation)."""
+        """Condition numbers of A_d (parametrisation) and J_a (actuation).
+
+        cond(J_a) is infinite for a robot with fewer actuators than degrees of freedom
+        (they cannot produce every generalised force).
+        """
         sd = self.A_d_singular_values
         sa = self.J_a_svd[1]
+        actuated = sa.size == self.robot.m and sa.size and sa[-1] > 0
         return Conditioning(
             float(sd[0] / sd[-1]) if sd[-1] > 0 else float("inf"),
-            float(sa[0] / sa[-1]) if sa[-1] > 0 else float("inf"),
+            float(sa[0] / sa[-1]) if actuated else float("inf"),
         )
 
     def check_singularity(self, thresholds: SingularityThresholds | None = None) -> Conditioning:
