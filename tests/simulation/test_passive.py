@@ -1,5 +1,6 @@
-"""A passive closed chain swings under gravity: both plants conserve its energy to the
-integrator's order (RK4: the drift falls by 2^4 when the step halves)."""
+"""A passive closed chain swings under gravity, freely or against a spring wall: both
+plants conserve its energy to the integrator's order (RK4: the drift falls by 2^4 when
+the step halves)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import pcontrol
-from pcontrol import OpenLoop, Robot, Simulator
+from pcontrol import ExternalWrench, OpenLoop, Robot, Simulator, SpringDamperWall
 from pcontrol.kernels import JIT_ENABLED
 
 # the stable equilibrium of the free five-bar hanging along +y (minimum of its potential,
@@ -98,3 +99,42 @@ def test_the_controllers_refuse_an_under_actuated_robot(passive):
         assert info.value.name == "robot"
     with pytest.raises(pcontrol.InvalidInputError, match="OpenLoop"):
         pcontrol.inverse_dynamics(passive.state(passive.home), [0.0, 0.0])
+
+
+@pytest.mark.parametrize("jit", PATHS)
+@pytest.mark.parametrize("plant_model", ["reduced", "constraint_dynamics"])
+def test_a_passive_swing_against_a_spring_wall_keeps_its_energy(passive, plant_model, jit):
+    """Kinetic + gravity + the wall's spring energy: conserved to fourth order. The wall
+    (k = 100 N/m, 5 cm deep at the start) is in contact over the whole swing (at least
+    2.6 cm deep), so that its force is smooth."""
+    q0 = passive.reduced_state(START, np.zeros(2)).q
+    tip = passive.frame_placement(q0, "end_effector").translation
+    wall = SpringDamperWall(point=tip - [0.0, 0.05, 0.0], normal=[0.0, -1.0, 0.0], stiffness=100.0)
+    fid = passive.frame_id("end_effector")
+    data = passive.model.createData()
+
+    def spring(state):
+        pin.framesForwardKinematics(passive.model, data, state.q)
+        return wall.energy(data.oMf[fid].translation)
+
+    drifts, swings = [], []
+    for h in (4e-3, 2e-3):
+        res = Simulator(
+            passive,
+            OpenLoop(passive, period=0.02),
+            plant_step=h,
+            plant_model=plant_model,
+            wrenches=ExternalWrench("end_effector", wall),
+            jit=jit,
+        ).run(1.0, theta0=START)
+        assert res.termination.completed
+        e = energy(passive, res, spring)
+        drifts.append(float(np.abs(e - e[0]).max()))
+        swings.append(np.ptp(res.theta, axis=0).min())
+        depths = [wall.depth(passive.frame_placement(q, "end_effector").translation) for q in res.q]
+        assert min(depths) > 0  # always in contact
+    coarse, fine = drifts
+    # measured: 7.4e-10 and 4.8e-11 J (reduced), 9.9e-10 and 6.8e-11 J (Baumgarte's)
+    assert fine < 1e-9
+    assert 8.0 < coarse / fine < 40.0
+    assert swings[1] > 0.1

@@ -1,5 +1,5 @@
-"""External wrenches on the plant: the virtual-work identity, energy against a wall, the
-compiled and reference paths, MuJoCo."""
+"""External wrenches on the plant: the virtual-work identity, the measured forces, the
+compiled and reference paths, MuJoCo (energy against a spring wall: test_passive.py)."""
 
 from __future__ import annotations
 
@@ -16,13 +16,9 @@ from pcontrol import (
     MinimumNorm,
     OpenLoop,
     PinocchioConstraintSolver,
-    Robot,
     Simulator,
-    SpringDamperWall,
 )
 from pcontrol.kernels import JIT_ENABLED
-
-from test_passive import START, energy
 
 PATHS = [True, False] if JIT_ENABLED else [False]
 WRENCH = np.array([0.4, -0.3, 0.0, 0.0, 0.0, 0.05])  # [N, N, N, N m, N m, N m] world axes
@@ -147,55 +143,6 @@ def test_a_wrench_of_time_and_motion_on_both_paths(seed_robot, plant_model):
     ).run(0.2)
     assert np.abs(calm.theta - runs[0].theta).max() > 1e-6
     assert runs[0].settings["wrenches"] == [repr(wrench)]
-
-
-@pytest.fixture(scope="module")
-def passive():
-    five_bar = pcontrol.load_robot("five_bar")
-    return Robot(
-        five_bar.model, five_bar.closures, [], home=five_bar.home, gravity=[0.0, 9.81, 0.0]
-    )
-
-
-@pytest.mark.parametrize("jit", PATHS)
-@pytest.mark.parametrize("plant_model", ["reduced", "constraint_dynamics"])
-def test_a_passive_swing_against_a_spring_wall_keeps_its_energy(passive, plant_model, jit):
-    """Kinetic + gravity + the wall's spring energy: conserved to fourth order. The wall
-    (k = 100 N/m, 5 cm deep at the start) is in contact over the whole swing (at least
-    2.6 cm deep), so that its force is smooth."""
-    q0 = passive.reduced_state(START, np.zeros(2)).q
-    tip = passive.frame_placement(q0, "end_effector").translation
-    wall = SpringDamperWall(point=tip - [0.0, 0.05, 0.0], normal=[0.0, -1.0, 0.0], stiffness=100.0)
-    fid = passive.frame_id("end_effector")
-    data = passive.model.createData()
-
-    def spring(state):
-        pin.framesForwardKinematics(passive.model, data, state.q)
-        return wall.energy(data.oMf[fid].translation)
-
-    drifts, swings = [], []
-    for h in (4e-3, 2e-3):
-        res = Simulator(
-            passive,
-            OpenLoop(passive, period=0.02),
-            plant_step=h,
-            plant_model=plant_model,
-            wrenches=ExternalWrench("end_effector", wall),
-            jit=jit,
-        ).run(1.0, theta0=START)
-        assert res.termination.completed
-        e = energy(passive, res, spring)
-        drifts.append(float(np.abs(e - e[0]).max()))
-        swings.append(np.ptp(res.theta, axis=0).min())
-        depths = [
-            wall.depth(passive.frame_placement(q, "end_effector").translation) for q in res.q
-        ]
-        assert min(depths) > 0  # always in contact
-    coarse, fine = drifts
-    # measured: 7.4e-10 and 4.8e-11 J (reduced), 9.9e-10 and 6.8e-11 J (Baumgarte's)
-    assert fine < 1e-9
-    assert 8.0 < coarse / fine < 40.0
-    assert swings[1] > 0.1
 
 
 @pytest.mark.skipif(not HAS_MUJOCO, reason="needs mujoco (pip install 'pcontrol[mujoco]')")
