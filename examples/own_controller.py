@@ -32,9 +32,10 @@ class PDGravity:
         self.target, self.K_p, self.K_d = np.asarray(target, dtype=float), K_p, K_d
 
     def reset(self):
-        pass  # no internal state
+        """Nothing to reset: no internal state."""
 
     def step(self, t, q, v, force=None):
+        """The torques for the measured (q, v) at time t [s]."""
         state = self.robot.state(q, v)
         error = state.theta - self.target
         u = state.N_bar - self.K_p * error - self.K_d * state.theta_dot
@@ -47,11 +48,12 @@ class PDGravity:
 
 
 def main() -> None:
+    """Hold the robot at its home pose from 0.1 rad away, with gravity in its plane."""
     robot = pcontrol.load_robot("redundant_2dof", variant="vertical")  # gravity in the plane
     target = robot.home[robot.qidx_i]
     controller = PDGravity(robot, target)
     assert isinstance(controller, pcontrol.Controller)  # the protocol, checked
-    result = pcontrol.Simulator(robot, controller).run(2.0, theta0=target + [0.1, -0.1])
+    result = pcontrol.Simulator(robot, controller).run(2.0, theta0=target + np.array([0.1, -0.1]))
     error = np.abs(result.theta - target).max(axis=1)
     print(result)
     for t in (0.0, 0.5, 1.0, 2.0):
