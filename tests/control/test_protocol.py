@@ -10,8 +10,8 @@ import pcontrol
 from pcontrol import (
     ContinuousController,
     ControlEvaluation,
-    ControlOutput,
     Controller,
+    ControlOutput,
     InvalidInputError,
     Simulator,
 )
