@@ -342,10 +342,28 @@ class AdaptiveHybridController(HybridControllerBase):
         """The paper's V (29) for a step's output, with the TRUE M_bar and parameters.
 
         Args:
-            output: A step's output (gives r, e_m, e_f, p_hat).
+            output: A step's output of this controller (gives r, e_m, e_f, p_hat).
             M_bar: The true reduced inertia at that state (m, m).
             p_true: The true parameters (n_p,).
+
+        Raises:
+            InvalidInputError: Not a ControlOutput of this controller, wrong shapes,
+                values not finite or beyond 1e150.
         """
+        robot = self.cfg.robot
+        m, n_p = robot.m, self._p0.size
+        if not isinstance(output, ControlOutput) or any(
+            getattr(output, name) is None for name in ("r", "e_m", "e_f", "p_hat")
+        ):
+            raise InvalidInputError(
+                "output must be a ControlOutput of this controller's step (with r, e_m, e_f "
+                f"and p_hat), got {type(output).__name__}",
+                name="output",
+                expected="ControlOutput",
+                received=type(output).__name__,
+            )
+        M_bar = as_gain(M_bar, m, "M_bar")  # a reduced inertia: symmetric positive definite
+        p_true = as_vector(p_true, n_p, "p_true", magnitude=LARGEST)
         r, e_m, e_f = output.r, output.e_m, output.e_f
         kinetic = 0.5 * float(r @ M_bar @ r)
         if self.adapting:

@@ -18,6 +18,7 @@ Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 from typing import Any
@@ -60,8 +61,15 @@ class ClosureTolerance:
     error: float = 1e-2
 
     def __post_init__(self) -> None:
-        warn = as_scalar(self.warn, "warn", minimum=0.0, strict=True)
+        warn = as_scalar(self.warn, "warn", minimum=0.0, strict=True, maximum=LARGEST)
         error = as_scalar(self.error, "error", minimum=warn, allow_inf=True)
+        if math.isfinite(error) and error > LARGEST:
+            raise InvalidInputError(
+                f"error must be at most {LARGEST:g} or inf (never an error), got {error:g}",
+                name="error",
+                expected=f"<= {LARGEST:g} or inf",
+                received=error,
+            )
         object.__setattr__(self, "warn", warn)
         object.__setattr__(self, "error", error)
 

@@ -44,7 +44,7 @@ import numpy as np
 from ..errors import InvalidInputError, SolverNotInstalledError
 from ..model import Robot, State
 from ..model.mjcf_export import DEFAULT_TIMESTEP, mjcf_joints, mjcf_string
-from ..validation import LARGEST, as_vector
+from ..validation import LARGEST, as_scalar, as_vector
 
 __all__ = ["MujocoPlant", "import_mujoco"]
 
@@ -70,7 +70,7 @@ class MujocoPlant:
 
     Args:
         robot: The true robot (its parameters are the plant's).
-        timestep: MuJoCo's time step [s].
+        timestep: MuJoCo's time step [s], in (0, 1].
         xml: An MJCF text to simulate instead of the export (it must name the robot's
             joints and actuate its actuated joints in order, as the export does).
         **export_options: Passed to :func:`~pcontrol.model.mjcf_export.mjcf_string`
@@ -94,6 +94,14 @@ class MujocoPlant:
         xml: str | None = None,
         **export_options: Any,
     ) -> None:
+        if not isinstance(robot, Robot):
+            raise InvalidInputError(
+                f"robot must be a pcontrol.Robot, got {type(robot).__name__}",
+                name="robot",
+                expected="Robot",
+                received=type(robot).__name__,
+            )
+        timestep = as_scalar(timestep, "timestep", minimum=0.0, strict=True, maximum=1.0)
         mujoco = import_mujoco()
         self._mujoco = mujoco
         self.robot = robot
@@ -150,8 +158,8 @@ class MujocoPlant:
     ) -> None:
         """Set (q, v) (pcontrol's order, (nq,) and (n,)), the time to 0, no torque."""
         robot, data = self.robot, self.data
-        q = as_vector(q, robot.nq, "q")
-        v = np.zeros(robot.n) if v is None else as_vector(v, robot.n, "v")
+        q = as_vector(q, robot.nq, "q", magnitude=LARGEST)
+        v = np.zeros(robot.n) if v is None else as_vector(v, robot.n, "v", magnitude=LARGEST)
         self._mujoco.mj_resetData(self.model, data)
         for iq, iv, adr, dof, unbounded in self._joints:
             data.qpos[adr] = np.arctan2(q[iq + 1], q[iq]) if unbounded else q[iq]
@@ -240,7 +248,9 @@ class MujocoPlant:
                 a whole number of steps.
         """
         h = self.timestep
-        steps = 1 if duration is None else round(float(duration) / h)
+        if duration is not None:
+            duration = as_scalar(duration, "duration", minimum=0.0, strict=True, maximum=1e9)
+        steps = 1 if duration is None else round(duration / h)
         if duration is not None and (steps < 1 or abs(steps * h - duration) > 1e-9 * duration):
             raise InvalidInputError(
                 f"the duration {duration} s must be a whole number of MuJoCo steps of {h} s",

@@ -5,7 +5,7 @@ samples up to that point; its termination is in the result, in :meth:`metrics` a
 saved JSON, with the provenance of the code that produced it
 (:func:`pcontrol.provenance.provenance`).
 
-Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.provenance`,
+Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`, :mod:`pcontrol.provenance`,
 :mod:`pcontrol.simulation.termination` (and the simulator for type hints only).
 """
 
@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, OutputError
 from ..provenance import provenance as current_provenance
+from ..validation import as_flag
 from .termination import Termination
 
 if TYPE_CHECKING:
@@ -210,7 +211,8 @@ class SimulationResult:
             OutputError: A file exists (without ``overwrite``), or the place cannot be
                 written (with the operating system's reason).
         """
-        path = Path(path)
+        path = _as_path(path)
+        overwrite = as_flag(overwrite, "overwrite")
         if path.suffix not in (".npz", ".csv"):
             raise InvalidInputError(
                 f"cannot save as {path.suffix!r}; use .npz or .csv",
@@ -309,12 +311,15 @@ class SimulationResult:
         Raises:
             OutputError: A missing, unreadable or foreign file (not written by ``save``).
         """
-        path = Path(path)
+        path = _as_path(path)
         sidecar = sidecar_path(path)
 
         def fail(reason: str) -> OutputError:
             return OutputError(
-                f"cannot load a run from {path}: {reason}", path=str(path), reason=reason
+                f"cannot load a run from {path}: {reason}",
+                path=str(path),
+                reason=reason,
+                name="path",
             )
 
         try:
@@ -371,6 +376,18 @@ class SimulationResult:
 
 _FORMAT = "pcontrol.SimulationResult"
 _CONSTANTS = ("torque_lower", "torque_upper", "p_true")  # arrays that are not time series
+
+
+def _as_path(path: Any) -> Path:
+    """A file name (str or path-like, not empty), or an InvalidInputError naming ``path``."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path):
+        raise InvalidInputError(
+            f"path must be a file name (a str or a path), got {type(path).__name__} {path!r:.60}",
+            name="path",
+            expected="a str or os.PathLike ending in .npz or .csv",
+            received=repr(path)[:60],
+        )
+    return Path(path)
 
 
 def sidecar_path(path: str | Path) -> Path:

@@ -8,6 +8,7 @@ expected failures: the list only shrinks).
 
 from __future__ import annotations
 
+import importlib.util
 from typing import Any
 
 import numpy as np
@@ -104,6 +105,136 @@ ENTRIES: list[Entry] = [
     Entry("Simulator.run:theta0", lambda x: _run(theta0=x), M),
 ]
 
+WORKER = _ctrl()  # for the entry points that change a controller's state
+X0 = CONTROLLER.internal_state
+OUT = CONTROLLER.step(0.0, Q, V)
+TAU = np.array([0.1, -0.1, 0.05])
+RESULT = pcontrol.Simulator(ROBOT, _ctrl(period=0.01)).run(0.02)
+HAS_MUJOCO = importlib.util.find_spec("mujoco") is not None
+
+
+def _evaluate(**kw: Any) -> Any:
+    args = {"t": 0.0, "state": STATE, "force": None, "x": X0, **kw}
+    return CONTROLLER.evaluate(args["t"], args["state"], args["force"], args["x"])
+
+
+def _set_internal_state(x: Any) -> Any:
+    WORKER.internal_state = x
+    return WORKER.internal_state
+
+
+def _open_loop(**kw: Any) -> Any:
+    ctrl = pcontrol.OpenLoop(ROBOT, **kw)
+    return ctrl.step(0.0, Q, V)
+
+
+def _wrench_run(wrench: Any) -> Any:
+    sim = pcontrol.Simulator(ROBOT, _ctrl(period=0.01), wrenches=wrench)
+    return sim.run(0.02)
+
+
+def _inverse(**kw: Any) -> Any:
+    args = {"state": STATE, "theta_ddot": [0.1, -0.2], **kw}
+    return pcontrol.inverse_dynamics(args.pop("state"), args.pop("theta_ddot"), **args)
+
+
+def _save(path: Any) -> Any:
+    return RESULT.save(path)
+
+
+def _mujoco(**kw: Any) -> Any:
+    if not HAS_MUJOCO:  # the entry is about the arguments: the same checks come first
+        pytest.skip("needs mujoco")
+    return pcontrol.MujocoPlant(ROBOT, **kw)
+
+
+ENTRIES += [
+    Entry("AdaptiveHybridController:Q1", lambda x: _ctrl(Q1=x), M),
+    Entry("AdaptiveHybridController:Q2", lambda x: _ctrl(Q2=x), K),
+    Entry("AdaptiveHybridController:parameter_geometry", lambda x: _ctrl(parameter_geometry=x)),
+    Entry("AdaptiveHybridController:singularity", lambda x: _ctrl(singularity=x)),
+    Entry("AdaptiveHybridController:closure", lambda x: _ctrl(closure=x)),
+    Entry("AdaptiveHybridController:closure_policy", lambda x: _ctrl(closure_policy=x)),
+    Entry("AdaptiveHybridController:name", lambda x: _ctrl(name=x)),
+    Entry("AdaptiveHybridController:jit", lambda x: _ctrl(jit=x)),
+    Entry(
+        "AdaptiveHybridController:distribution_options",
+        lambda x: _ctrl(distribution="qp", distribution_options=x),
+    ),
+    Entry(
+        "ComputedTorqueController:K_v",
+        lambda x: pcontrol.ComputedTorqueController(ROBOT, TRAJ, P, K_v=x),
+        M,
+    ),
+    Entry(
+        "ComputedTorqueController:period",
+        lambda x: pcontrol.ComputedTorqueController(ROBOT, TRAJ, P, period=x),
+    ),
+    Entry("ClosureTolerance:warn", lambda x: pcontrol.ClosureTolerance(warn=x)),
+    Entry("ClosureTolerance:error", lambda x: pcontrol.ClosureTolerance(error=x)),
+    Entry("PhysicalGeometry:frequency", lambda x: pcontrol.PhysicalGeometry(frequency=x)),
+    Entry("PhysicalGeometry:margin", lambda x: pcontrol.PhysicalGeometry(margin=x)),
+    Entry("controller.evaluate:t", lambda x: _evaluate(t=x)),
+    Entry("controller.evaluate:state", lambda x: _evaluate(state=x)),
+    Entry("controller.evaluate:force", lambda x: _evaluate(force=x), K),
+    Entry("controller.evaluate:x", lambda x: _evaluate(x=x), X0.size),
+    Entry("controller.internal_state", _set_internal_state, X0.size, "internal_state"),
+    Entry("controller.lyapunov:output", lambda x: CONTROLLER.lyapunov(x, STATE.M_bar, P)),
+    Entry("controller.lyapunov:M_bar", lambda x: CONTROLLER.lyapunov(OUT, x, P), M),
+    Entry("controller.lyapunov:p_true", lambda x: CONTROLLER.lyapunov(OUT, STATE.M_bar, x), P.size),
+    Entry("OpenLoop:robot", lambda x: pcontrol.OpenLoop(x)),
+    Entry("OpenLoop:torques", lambda x: _open_loop(torques=x), NA),
+    Entry("OpenLoop:times", lambda x: _open_loop(torques=np.zeros((2, NA)), times=x), 2),
+    Entry("OpenLoop:hold", lambda x: _open_loop(hold=x)),
+    Entry("OpenLoop:period", lambda x: _open_loop(period=x)),
+    Entry("OpenLoop:trajectory", lambda x: _open_loop(trajectory=x)),
+    Entry("OpenLoop:name", lambda x: _open_loop(name=x)),
+    Entry("OpenLoop.step:t", lambda x: pcontrol.OpenLoop(ROBOT).step(x, Q, V)),
+    Entry("OpenLoop.step:v", lambda x: pcontrol.OpenLoop(ROBOT).step(0.0, Q, x), N),
+    Entry("Faults:velocity_noise", lambda x: pcontrol.Faults(velocity_noise=x)),
+    Entry("Faults:force_noise", lambda x: pcontrol.Faults(force_noise=x)),
+    Entry("Simulator:faults", lambda x: _sim(faults=x)),
+    Entry("Simulator:wrenches", lambda x: _sim(wrenches=x)),
+    Entry("Simulator:continuous", lambda x: _sim(continuous=x)),
+    Entry("Simulator:measure_force", lambda x: _sim(measure_force=x)),
+    Entry("Simulator:jit", lambda x: _sim(jit=x)),
+    Entry("Simulator.run:theta_dot0", lambda x: _run(theta_dot0=x), M),
+    Entry("Simulator.run:progress", lambda x: _run(progress=x)),
+    Entry("Simulator.run:check", lambda x: _run(check=x)),
+    Entry("ExternalWrench:frame", lambda x: _sim(wrenches=pcontrol.ExternalWrench(x, np.zeros(6)))),
+    Entry("ExternalWrench:wrench", lambda x: _wrench_run(pcontrol.ExternalWrench("tip1", x)), 6),
+    Entry(
+        "ExternalWrench:wrench (function)",
+        lambda x: _wrench_run(pcontrol.ExternalWrench("tip1", lambda motion: x)),
+        6,
+        "wrench",
+    ),
+    Entry("SpringDamperWall:point", lambda x: pcontrol.SpringDamperWall(x, [0, 1, 0], 1.0), 3),
+    Entry("SpringDamperWall:normal", lambda x: pcontrol.SpringDamperWall([0, 0, 0], x, 1.0), 3),
+    Entry(
+        "SpringDamperWall:stiffness", lambda x: pcontrol.SpringDamperWall([0, 0, 0], [0, 1, 0], x)
+    ),
+    Entry(
+        "SpringDamperWall:damping",
+        lambda x: pcontrol.SpringDamperWall([0, 0, 0], [0, 1, 0], 1.0, x),
+    ),
+    Entry("SimulationResult.save:path", _save),
+    Entry("SimulationResult.load:path", lambda x: pcontrol.SimulationResult.load(x)),
+    Entry("inverse_dynamics:state", lambda x: _inverse(state=x)),
+    Entry("inverse_dynamics:theta_ddot", lambda x: _inverse(theta_ddot=x), M),
+    Entry("inverse_dynamics:distribution", lambda x: _inverse(distribution=x)),
+    Entry("inverse_dynamics:force", lambda x: _inverse(force=x), K),
+    Entry("inverse_dynamics:force_weight", lambda x: _inverse(force=np.zeros(K), force_weight=x)),
+    Entry("inverse_dynamics:parameters", lambda x: _inverse(parameters=x), P.size),
+    Entry("inverse_dynamics:torque_weight", lambda x: _inverse(torque_weight=x), NA),
+    Entry("check_reference:robot", lambda x: pcontrol.check_reference(x, TRAJ, 0.1, 0.01)),
+    Entry("check_reference:trajectory", lambda x: pcontrol.check_reference(ROBOT, x, 0.1, 0.01)),
+    Entry("check_reference:duration", lambda x: pcontrol.check_reference(ROBOT, TRAJ, x, 0.01)),
+    Entry("check_reference:dt", lambda x: pcontrol.check_reference(ROBOT, TRAJ, 0.1, x)),
+    Entry("MujocoPlant:robot", lambda x: pcontrol.MujocoPlant(x)),
+    Entry("MujocoPlant:timestep", lambda x: _mujoco(timestep=x)),
+]
+
 # (entry, bad value) pairs that are valid inputs, with the reason (the docstrings say so)
 ACCEPTED: dict[tuple[str, str], str] = {
     ("ForceLaw:weight", "zero"): "0: the paper's minimum-norm torques",
@@ -131,6 +262,48 @@ ACCEPTED: dict[tuple[str, str], str] = {
     ("Faults:seed", "zero"): "seed 0",
     ("Simulator:baumgarte", "None"): "None: no Baumgarte stabilisation (documented)",
     ("Simulator.run:theta0", "None"): "None: the reference at t = 0",
+    ("AdaptiveHybridController:Q1", "None"): "None: the identity",
+    ("AdaptiveHybridController:Q2", "None"): "None: the identity",
+    ("AdaptiveHybridController:singularity", "None"): "None: the robot's thresholds",
+    ("AdaptiveHybridController:closure", "None"): "None: warn above 1e-6, an error above 1e-2",
+    ("AdaptiveHybridController:name", "None"): "None: the class's name",
+    ("AdaptiveHybridController:name", "text"): "any non-empty string names the controller",
+    ("AdaptiveHybridController:jit", "None"): "None: compiled unless PCONTROL_NO_JIT=1",
+    ("AdaptiveHybridController:jit", "bool"): "True: the compiled step",
+    ("AdaptiveHybridController:distribution_options", "None"): "None: the QP's defaults",
+    ("ClosureTolerance:error", "inf"): "inf: never an error (documented)",
+    ("PhysicalGeometry:frequency", "None"): "None: half the damping rate",
+    ("PhysicalGeometry:margin", "zero"): "0: the margin may be 0 (in [0, 1))",
+    ("controller.evaluate:t", "negative"): "a time before 0 is a time",
+    ("controller.evaluate:t", "zero"): "t = 0",
+    ("controller.evaluate:force", "None"): "None: no force sensor",
+    ("OpenLoop:torques", "None"): "None: zero torques",
+    ("OpenLoop:torques", "matrix"): "(3, 3): three samples of the three torques",
+    ("OpenLoop:times", "None"): "None: k x period",
+    ("OpenLoop:trajectory", "None"): "None: no reference",
+    ("OpenLoop:name", "None"): "None: 'open_loop'",
+    ("OpenLoop:name", "text"): "any non-empty string names the controller",
+    ("OpenLoop.step:t", "negative"): "a time before 0 is a time",
+    ("OpenLoop.step:t", "zero"): "t = 0",
+    ("Faults:velocity_noise", "zero"): "0: no noise",
+    ("Faults:force_noise", "zero"): "0: no noise",
+    ("Simulator:faults", "None"): "None: exact measurements",
+    ("Simulator:wrenches", "None"): "None: no wrench",
+    ("Simulator:wrenches", "empty"): "[]: no wrench",
+    ("Simulator:continuous", "bool"): "True: continuous control (the controller can)",
+    ("Simulator:measure_force", "bool"): "True: the default",
+    ("Simulator:jit", "None"): "None: compiled unless PCONTROL_NO_JIT=1",
+    ("Simulator:jit", "bool"): "True: the compiled plants",
+    ("Simulator.run:theta_dot0", "None"): "None: the reference's velocity",
+    ("Simulator.run:progress", "bool"): "True: a progress bar",
+    ("Simulator.run:check", "bool"): "True: the default",
+    ("SpringDamperWall:stiffness", "zero"): "0: no spring (a valid wall of no force)",
+    ("SpringDamperWall:damping", "zero"): "0: no damping, the default",
+    ("inverse_dynamics:force", "None"): "None: the minimum-norm torques",
+    ("inverse_dynamics:force_weight", "zero"): "0: the force term has no weight",
+    ("inverse_dynamics:parameters", "None"): "None: the state's robot",
+    ("inverse_dynamics:torque_weight", "None"): "None: the identity",
+    ("check_reference:duration", "zero"): "0: the instant t = 0 alone",
 }
 
 GAPS: set[tuple[str, str]] = set()
