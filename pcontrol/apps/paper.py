@@ -28,9 +28,12 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..control import AdaptiveHybridController, ComputedTorqueController, ForceLaw
 from ..errors import AssemblyModeWarning, InvalidInputError
 from ..model import perturb_parameters
+from ..provenance import provenance
 from ..robots import load_robot
 from ..simulation import SimulationResult, Simulator
 from .output import results_folder
@@ -38,7 +41,9 @@ from .output import results_folder
 __all__ = [
     "CONTROLLER_ROLES",
     "DISTRIBUTIONS",
+    "FORCE_TRACKING",
     "PaperScenario",
+    "force_tracking_law",
     "format_table",
     "reproduce",
     "run_scenario",
@@ -50,6 +55,9 @@ CONTROLLER_ROLES = (
     "computed_torque_wrong_model",
     "computed_torque_exact_model",
 )
+FORCE_TRACKING = "force_tracking"
+"""The extra run of robots with redundancy r >= 1: the adaptive law tracking a non-zero
+desired closure force (the third panel of the Fig. 4 analogue)."""
 DISTRIBUTIONS = ("min_norm", "qp", "exact_bounded")
 """The redistributions of the scenario (``exact_bounded`` needs r <= 1)."""
 
@@ -95,11 +103,18 @@ class PaperScenario:
         }
     )
 
-    def runs(self) -> list[tuple[str, str]]:
-        """(controller role, distribution) of every run, in order."""
+    def runs(self, redundancy: int = 1) -> list[tuple[str, str]]:
+        """(controller role, distribution) of every run, in order.
+
+        Args:
+            redundancy: The robot's r; with r >= 1 the force-tracking run
+                (:data:`FORCE_TRACKING`) comes last.
+        """
         distributions = self.distributions or DISTRIBUTIONS
         runs = [("adaptive_hybrid", d) for d in distributions]
         runs += [(role, distributions[0]) for role in CONTROLLER_ROLES[1:]]
+        if redundancy >= 1:
+            runs.append((FORCE_TRACKING, distributions[0]))
         return runs
 
     def for_robot(self, robot) -> PaperScenario:
@@ -136,6 +151,17 @@ def _robot(scenario: PaperScenario):
     return load_robot(scenario.robot, variant=scenario.variant, torque_limits=scenario.torque_limit)
 
 
+def force_tracking_law(robot) -> ForceLaw:
+    """The force-tracking run's law: a desired closure force, tracked.
+
+    0.8 (1 + 0.5 sin 2t) N along the first commandable closure-force direction at home,
+    weight 100 [m^2] (the force error then dominates the torque norm;
+    ``docs/formulation.md``, section 6).
+    """
+    basis = robot.state(robot.home).commandable_forces[:, 0].copy()
+    return ForceLaw(desired=lambda t: 0.8 * basis * (1.0 + 0.5 * np.sin(2.0 * t)), weight=100.0)
+
+
 def _controller(scenario: PaperScenario, role: str, distribution: str, robot):
     gains = scenario.gains
     wrong = perturb_parameters(
@@ -144,20 +170,20 @@ def _controller(scenario: PaperScenario, role: str, distribution: str, robot):
     options: dict[str, Any] = {
         "period": scenario.dt_control,
         "distribution": distribution,
-        "force_law": ForceLaw(),
+        "force_law": force_tracking_law(robot) if role == FORCE_TRACKING else ForceLaw(),
         "name": role,
     }
     if distribution == "qp":
         options["distribution_options"] = {"solver": scenario.qp_solver}
     traj = robot.reference_trajectory()  # the seed robot's is the paper's (section 5)
-    if role in ("adaptive_hybrid", "non_adaptive"):
+    if role in ("adaptive_hybrid", "non_adaptive", FORCE_TRACKING):
         return AdaptiveHybridController(
             robot,
             traj,
             wrong,
             Lambda1=gains["Lambda1"],
             K_d=gains["K_d"],
-            adaptation=gains["adaptation"] if role == "adaptive_hybrid" else 0.0,
+            adaptation=0.0 if role == "non_adaptive" else gains["adaptation"],
             **options,
         )
     params = robot.parameters if role == "computed_torque_exact_model" else wrong
@@ -189,8 +215,9 @@ def run_scenario(
     """
     from tqdm.auto import tqdm
 
-    scenario = scenario.for_robot(_robot(scenario))  # fails here, with the real error
-    runs = scenario.runs()
+    robot = _robot(scenario)
+    scenario = scenario.for_robot(robot)  # fails here, with the real error
+    runs = scenario.runs(robot.r)
     jobs = min(len(runs), os.cpu_count() or 1) if jobs is None else max(1, int(jobs))
     tasks = [(scenario, role, dist, progress and jobs == 1) for role, dist in runs]
     if jobs == 1:
@@ -254,19 +281,27 @@ def _figures(robot, results: list[SimulationResult], folder: Path, gif: bool) ->
 
     main = results[0]
     adaptive = [r for r in results if r.controller == "adaptive_hybrid"]
-    compared = [main] + [r for r in results if r.controller != "adaptive_hybrid"]
+    tracking = next((r for r in results if r.controller == FORCE_TRACKING), None)
+    compared = [main] + [
+        r for r in results if r.controller not in ("adaptive_hybrid", FORCE_TRACKING)
+    ]
     plotting.plot_position(
-        compared,
-        0,
-        folder / "fig3_theta1.png",
-        title="theta1: desired (dotted) and actual (Fig. 3)",
+        compared, 0, folder / "fig3_theta1.png", title="theta1: desired and actual (Fig. 3)"
     )
     if robot.m > 1:
         plotting.plot_position(
-            compared, 1, folder / "theta2.png", title="theta2: desired (dotted) and actual"
+            compared, 1, folder / "theta2.png", title="theta2: desired and actual"
         )
-    plotting.plot_constraint_forces(main, folder / "fig4_constraint_force.png")
-    plotting.plot_errors(results, folder / "tracking_errors.png")
+    plotting.plot_constraint_forces(
+        main,
+        folder / "fig4_constraint_force.png",
+        robot=robot,
+        tracking=tracking,
+        tracking_desired=None if tracking is None else force_tracking_law(robot),
+    )
+    plotting.plot_errors(
+        [r for r in results if r.controller != FORCE_TRACKING], folder / "tracking_errors.png"
+    )
     plotting.plot_torques(adaptive, folder / "torques.png")
     plotting.plot_parameters(main, folder / "parameter_estimates.png", names=robot.parameter_names)
     plotting.plot_lyapunov(adaptive, folder / "lyapunov.png")
@@ -324,6 +359,7 @@ def reproduce(
             },
             "robot": robot.name,
             "runs": [r.metrics() for r in results],
+            "provenance": provenance(seed=scenario.seed),
         }
         (folder / "metrics.json").write_text(json.dumps(metrics, indent=2))
     return metrics

@@ -230,7 +230,7 @@ def test_overwrite_replaces_the_results_folder(tmp_path, capsys):
     assert main(argv) == 0
     assert not (out / "stale.png").exists()
     assert (out / "metrics.json").is_file()
-    assert len(list((out / "runs").glob("*.npz"))) == 4
+    assert len(list((out / "runs").glob("*.npz"))) == 5  # 4 controllers + force tracking
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
 
 
@@ -281,7 +281,8 @@ def test_reproduce_runs_for_every_bundled_robot(name, tmp_path, capsys):
     assert main(argv) == 0
     printed = capsys.readouterr()
     assert printed.err == ""
-    _assert_aligned(printed.out.split("\nfigures, runs")[0], rows=4)
+    # four controllers, and the force-tracking run where the robot has internal forces
+    _assert_aligned(printed.out.split("\nfigures, runs")[0], rows=4 + (robot.r >= 1))
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["robot"] == name
     for run in metrics["runs"]:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import json
 
+import pcontrol
 from pcontrol.apps.cli import main
-from pcontrol.apps.paper import CONTROLLER_ROLES, PaperScenario
+from pcontrol.apps.paper import CONTROLLER_ROLES, FORCE_TRACKING, PaperScenario
 
 FIGURES = (
     "fig3_theta1.png",
@@ -43,7 +44,8 @@ def test_reproduce_end_to_end(tmp_path, capsys):
     metrics = json.loads((out / "metrics.json").read_text())
     runs = metrics["runs"]
     assert [(r["controller"], r["distribution"]) for r in runs] == PaperScenario().runs()
-    assert {r["controller"] for r in runs} == set(CONTROLLER_ROLES)
+    assert {r["controller"] for r in runs} == {*CONTROLLER_ROLES, FORCE_TRACKING}
+    assert metrics["provenance"]["pcontrol"] == pcontrol.__version__
     assert {r["distribution"] for r in runs} == {"min_norm", "qp", "exact_bounded"}
     for r in runs:
         assert len(r["rms_error_rad"]) == 2
@@ -87,4 +89,4 @@ def test_reproduce_options(tmp_path):
     assert code == 0
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["scenario"]["variant"] == "vertical"
-    assert [r["distribution"] for r in metrics["runs"]] == ["qp"] * 4
+    assert [r["distribution"] for r in metrics["runs"]] == ["qp"] * 5
