@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from pcontrol.provenance import provenance
+
 
 def parser(description: str) -> argparse.ArgumentParser:
     """An argument parser with the options every benchmark has."""
@@ -123,7 +125,12 @@ def write_json(path: Path | None, payload: dict[str, Any]) -> None:
         return
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    full = {"machine": machine(), "versions": versions(), **payload}
+    full = {
+        "machine": machine(),
+        "versions": versions(),
+        "provenance": provenance(),
+        **payload,
+    }
     path.write_text(json.dumps(full, indent=2, default=_jsonable))
     print(f"wrote {path}")
 

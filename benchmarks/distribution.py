@@ -22,9 +22,10 @@ import warnings
 
 import numpy as np
 import qpsolvers
-from _common import parser, samples, stats, table, write_json
+from _common import machine, parser, samples, stats, table, write_json
 
 import pcontrol
+from pcontrol.apps.plotting import plot_benchmark_distribution
 from pcontrol.distribution import (
     Distribution,
     DistributionProblem,
@@ -179,35 +180,6 @@ def run(quick: bool) -> dict:
     }
 
 
-def plot(rows, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
-    labels = list(dict.fromkeys(r["method"] for r in rows))
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    width = 0.8 / len(scenarios)
-    for i, s in enumerate(scenarios):
-        values = [
-            next(r["median_us"] for r in rows if r["scenario"] == s and r["method"] == m)
-            for m in labels
-        ]
-        ax.barh(np.arange(len(labels)) + i * width, values, height=width, label=s)
-    ax.set_yticks(np.arange(len(labels)) + width * (len(scenarios) - 1) / 2)
-    ax.set_yticklabels(labels, fontsize=8)
-    ax.set_xscale("log")
-    ax.set_xlabel("median time per call [us] (log)")
-    ax.invert_yaxis()
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, axis="x", which="both")
-    ax.set_title("Torque redistribution per control step, redundant_2dof (r = 1)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    print(f"wrote {path}")
-
-
 def main() -> None:
     p = parser(__doc__.splitlines()[0])
     p.add_argument("--plot", default=None, help="write a bar chart (PNG) here")
@@ -236,7 +208,7 @@ def main() -> None:
         print(f"\n{scenario}")
         print(table(chosen, columns))
     if args.plot:
-        plot(rows, args.plot)
+        plot_benchmark_distribution({"rows": rows, "machine": machine()}, args.plot)
     write_json(args.json, {"benchmark": "distribution", "quick": args.quick, **results})
 
 

@@ -15,9 +15,10 @@ step is p <= 1.1.
 from __future__ import annotations
 
 import numpy as np
-from _common import parser, samples, stats, table, write_json
+from _common import machine, parser, samples, stats, table, write_json
 
 import pcontrol
+from pcontrol.apps.plotting import plot_benchmark_scaling
 
 
 def robots(quick: bool) -> list[tuple[str, pcontrol.Robot]]:
@@ -112,7 +113,7 @@ def main() -> None:
     for key, f in fits.items():
         print(f"fit {key:14s}: cost ~ {f['coefficient_us']:.1f} us x n^{f['exponent']:.2f}")
     if args.plot:
-        plot(rows, fits, args.plot)
+        plot_benchmark_scaling({"rows": rows, "fits": fits, "machine": machine()}, args.plot)
     write_json(
         args.json,
         {
@@ -124,45 +125,6 @@ def main() -> None:
             "number": number,
         },
     )
-
-
-def plot(rows, fits, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    n = np.array([r["n"] for r in rows], float)
-    for key, label, marker in (
-        ("numpy_step_us", "controller step, numpy path", "o"),
-        ("step_us", "controller step, fused", "s"),
-    ):
-        ax.loglog(n, [r[key] for r in rows], marker, label=label)
-    grid = np.linspace(n.min(), n.max(), 50)
-    f = fits["planar_step"]
-    ax.loglog(
-        grid,
-        f["coefficient_us"] * grid ** f["exponent"],
-        "k--",
-        lw=1,
-        label=f"fused, planar fit n^{f['exponent']:.2f}",
-    )
-    for r in rows:
-        ax.annotate(
-            r["robot"],
-            (r["n"], r["step_us"]),
-            fontsize=7,
-            xytext=(3, 3),
-            textcoords="offset points",
-        )
-    ax.set_xlabel("joints n")
-    ax.set_ylabel("median time [us]")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    print(f"wrote {path}")
 
 
 if __name__ == "__main__":

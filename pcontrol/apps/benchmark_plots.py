@@ -57,6 +57,8 @@ def plot_benchmark_scaling(payload: Mapping[str, Any], path: str | Path | None) 
             label=f"{row['robot']} (n = {row['n']})",
         )
         ax.loglog(row["n"], row["state_us"], marker, color=color, ms=8, mfc="white")
+        if "numpy_step_us" in row:  # the plain-numpy reference path of the same step
+            ax.loglog(row["n"], row["numpy_step_us"], "x", color=color, ms=7)
     n = np.array([r["n"] for r in rows], float)
     fit = payload.get("fits", {}).get("all_step")
     if fit:
@@ -72,7 +74,7 @@ def plot_benchmark_scaling(payload: Mapping[str, Any], path: str | Path | None) 
     ax.set_ylabel("median time per call [us]")
     ax.grid(alpha=0.3, which="both")
     ax.set_title(
-        "Cost of a controller step (filled) and of a State (hollow) by robot size"
+        "Cost of a controller step (filled: fused; x: numpy path) and of a State (hollow)"
         + _machine(payload),
         fontsize=10,
     )
