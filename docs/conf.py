@@ -122,3 +122,6 @@ sphinx_gallery_conf = {
 }
 
 nitpicky = True
+# The compiled kernels' state structs derive from numba's StructRefProxy; numba's own
+# inventory is not among the offline ones (docs/_inventories), so the base is plain text.
+nitpick_ignore = [("py:class", "numba.experimental.structref.StructRefProxy")]

@@ -82,6 +82,17 @@ def test_module_pages_document_what_the_top_level_does_not(pages):
                 assert f"{modname}.{name}" in described, f"{modname}.{name} undocumented"
 
 
+def test_compiled_kernels_are_documented_as_functions(pages):
+    """A numba dispatcher is not data: ``autodata`` cannot format its signature (Sphinx -W
+    fails) and references to it with ``:func:`` would not resolve."""
+    from pcontrol.kernels import linalg
+
+    assert pcontrol_api._kind(linalg.cholesky) == "function"
+    page = pages["modules/pcontrol.kernels.linalg.rst"]
+    assert ".. autofunction:: pcontrol.kernels.linalg.cholesky\n" in page
+    assert ".. autodata:: pcontrol.kernels.linalg.JACOBI_MAX\n" in page
+
+
 def test_aliases_resolve_to_the_documented_name():
     canonical = pcontrol_api.canonical_names()
     assert canonical["pcontrol.model.robot.Robot"] == "pcontrol.Robot"

@@ -59,10 +59,15 @@ def modules(package: str = "pcontrol") -> list[str]:
     return sorted(names)
 
 
+def _is_kernel(obj: Any) -> bool:
+    """A compiled kernel: a numba dispatcher, documented as the Python function it wraps."""
+    return callable(obj) and inspect.isfunction(getattr(obj, "py_func", None))
+
+
 def _kind(obj: Any) -> str:
     if inspect.isclass(obj):
         return "exception" if issubclass(obj, BaseException) else "class"
-    if inspect.isfunction(obj) or inspect.isbuiltin(obj):
+    if inspect.isfunction(obj) or inspect.isbuiltin(obj) or _is_kernel(obj):
         return "function"
     return "data"
 
