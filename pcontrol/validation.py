@@ -25,16 +25,28 @@ import numpy as np
 from .errors import InvalidInputError
 
 __all__ = [
+    "MAX_MAGNITUDE",
     "as_choice",
     "as_flag",
+    "as_instance",
     "as_integer",
+    "as_mapping",
     "as_matrix",
+    "as_names",
     "as_scalar",
     "as_spd",
     "as_text",
     "as_vector",
+    "check_magnitude",
     "check_options",
 ]
+
+MAX_MAGNITUDE = 1e6
+"""Largest magnitude accepted for a coordinate-like quantity (``check_magnitude``).
+
+Positions [rad or m], velocities [rad/s or m/s], frequencies [rad/s], gravity [m/s^2]:
+beyond it the arithmetic loses its meaning (an angle of 1e16 rad has no fractional part;
+products of velocities overflow near 1e154), so such a value is refused, not computed."""
 
 _REAL_KINDS = frozenset("fiu")  # float, signed and unsigned integer dtypes
 
@@ -350,3 +362,124 @@ def _check_finite(arr: np.ndarray, name: str, allow_inf: bool) -> None:
             expected="finite values",
             received=arr,
         )
+
+
+def check_magnitude(
+    arr: np.ndarray, name: str, bound: float = MAX_MAGNITUDE, unit: str = ""
+) -> np.ndarray:
+    """``arr`` (already a float array, e.g. from :func:`as_vector`) if ``max |arr| <= bound``.
+
+    Args:
+        arr: The values.
+        name: The argument's name (for the error).
+        bound: Largest magnitude accepted (default :data:`MAX_MAGNITUDE`).
+        unit: The values' unit, for the message (e.g. ``"rad or m"``).
+
+    Raises:
+        InvalidInputError: An entry of magnitude above ``bound`` (``expected`` the bound,
+            ``received`` the largest magnitude).
+    """
+    if arr.size:
+        big = float(np.abs(arr).max())
+        if big > bound:
+            where = np.argwhere(np.abs(arr) > bound)[:5].tolist()
+            units = f" [{unit}]" if unit else ""
+            raise InvalidInputError(
+                f"{name} must have entries of magnitude <= {bound:g}{units}, got {big:.3g} at "
+                f"index {where}",
+                name=name,
+                expected=f"|{name}| <= {bound:g}",
+                received=big,
+            )
+    return arr
+
+
+def as_instance(value: Any, cls: type | tuple[type, ...], name: str, expected: str = "") -> Any:
+    """``value`` if it is an instance of ``cls`` (a class or a tuple of classes).
+
+    Args:
+        value: The input.
+        cls: The accepted class(es).
+        name: The argument's name (for the error).
+        expected: How to say what is expected (default the class names).
+
+    Raises:
+        InvalidInputError: Anything else (None included).
+    """
+    if isinstance(value, cls):
+        return value
+    if not expected:
+        classes = cls if isinstance(cls, tuple) else (cls,)
+        first = classes[0].__name__
+        expected = ("an " if first[:1].lower() in "aeiou" else "a ") + " or ".join(
+            c.__name__ for c in classes
+        )
+    raise InvalidInputError(
+        f"{name} must be {expected}, got {type(value).__name__} {_describe(value)}",
+        name=name,
+        expected=expected,
+        received=_describe(value),
+    )
+
+
+def as_names(
+    value: Any, name: str, *, minimum: int = 1, unique: bool = True, split: bool = False
+) -> tuple[str, ...]:
+    """A sequence (list, tuple...) of non-empty strings, as a tuple.
+
+    Args:
+        value: The input.
+        name: The argument's name (for the error).
+        minimum: Fewest names accepted.
+        unique: Refuse repeated names.
+        split: Accept one string of names separated by white space; otherwise a bare
+            string is refused (it would be read letter by letter).
+
+    Raises:
+        InvalidInputError: Not a sequence of non-empty strings, too few, or repeated.
+    """
+    expected = f"a list of at least {minimum} name{'s' if minimum != 1 else ''} (strings)"
+    if isinstance(value, str) and split:
+        value = value.split()
+    ok = isinstance(value, Iterable) and not isinstance(value, (str, bytes, Mapping))
+    names = tuple(value) if ok else ()
+    if not ok or not all(isinstance(n, str) and n for n in names):
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {type(value).__name__} {_describe(value)}",
+            name=name,
+            expected=expected,
+            received=_describe(value),
+        )
+    if len(names) < minimum:
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {len(names)}: {_describe(names)}",
+            name=name,
+            expected=expected,
+            received=len(names),
+        )
+    if unique and len(set(names)) != len(names):
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        raise InvalidInputError(
+            f"{name} repeats {', '.join(map(repr, repeated))}; give each name once",
+            name=name,
+            expected="distinct names",
+            received=names,
+        )
+    return names
+
+
+def as_mapping(value: Any, name: str) -> Mapping[str, Any]:
+    """A mapping (a dict...) whose keys are strings.
+
+    Raises:
+        InvalidInputError: Anything else (None included), or a key that is not a string.
+    """
+    if not isinstance(value, Mapping) or not all(isinstance(k, str) for k in value):
+        raise InvalidInputError(
+            f"{name} must be a mapping of names (strings) to values, got "
+            f"{type(value).__name__} {_describe(value)}",
+            name=name,
+            expected="a mapping with string keys",
+            received=_describe(value),
+        )
+    return value

@@ -7,14 +7,19 @@ import pytest
 
 from pcontrol.errors import InvalidInputError
 from pcontrol.validation import (
+    MAX_MAGNITUDE,
     as_choice,
     as_flag,
+    as_instance,
     as_integer,
+    as_mapping,
     as_matrix,
+    as_names,
     as_scalar,
     as_spd,
     as_text,
     as_vector,
+    check_magnitude,
     check_options,
 )
 
@@ -119,3 +124,46 @@ def test_as_matrix_and_spd():
     _refused(lambda v: as_spd(v, 2, "x"), [[1.0, 2.0], [2.0, 1.0]])  # indefinite
     _refused(lambda v: as_spd(v, 2, "x"), 0.0)
     assert np.array_equal(as_spd(0.0, 2, "x", semi=True), np.zeros((2, 2)))
+
+
+def test_check_magnitude():
+    arr = np.array([1.0, -MAX_MAGNITUDE])
+    assert check_magnitude(arr, "x") is arr
+    assert check_magnitude(np.zeros(0), "x").size == 0
+    err = _refused(lambda v: check_magnitude(v, "x", unit="rad"), np.array([0.0, -2e6]))
+    assert err.received == 2e6
+    assert "[rad]" in str(err)
+    assert "index [[1]]" in str(err)
+    _refused(lambda v: check_magnitude(v, "x", bound=1.0), np.array([1.0 + 1e-15]))
+
+
+def test_as_instance():
+    assert as_instance(3, int, "x") == 3
+    assert as_instance(3.0, (int, float), "x") == 3.0
+    err = _refused(lambda v: as_instance(v, (int, float), "x"), None)
+    assert err.expected == "an int or float"
+    err = _refused(lambda v: as_instance(v, dict, "x", "a mapping"), [1])
+    assert "x must be a mapping, got list [1]" in str(err)
+
+
+@pytest.mark.parametrize("value", [None, "ab", b"ab", 3, {"a": 1}, ["a", ""], ["a", 1], [None]])
+def test_as_names_refuses(value):
+    _refused(lambda v: as_names(v, "x"), value)
+
+
+def test_as_names():
+    assert as_names(["a", "b"], "x") == ("a", "b")
+    assert as_names(("a",), "x") == ("a",)
+    assert as_names("a  b", "x", split=True) == ("a", "b")
+    assert as_names([], "x", minimum=0) == ()
+    _refused(lambda v: as_names(v, "x"), [])
+    err = _refused(lambda v: as_names(v, "x"), ["a", "b", "a"])
+    assert "repeats 'a'" in str(err)
+    assert as_names(["a", "a"], "x", unique=False) == ("a", "a")
+
+
+def test_as_mapping():
+    assert as_mapping({"a": 1}, "x") == {"a": 1}
+    assert as_mapping({}, "x") == {}
+    for value in (None, [], "a", 1.0, {1: 2}, [("a", 1)]):
+        _refused(lambda v: as_mapping(v, "x"), value)
