@@ -33,6 +33,7 @@ __all__ = [
     "as_mapping",
     "as_matrix",
     "as_names",
+    "as_real_array",
     "as_scalar",
     "as_spd",
     "as_text",
@@ -483,3 +484,32 @@ def as_mapping(value: Any, name: str) -> Mapping[str, Any]:
             received=_describe(value),
         )
     return value
+
+
+def as_real_array(
+    value: Any, name: str, ndim: int | tuple[int, ...] = 1, *, allow_inf: bool = False
+) -> np.ndarray:
+    """A float array of any sizes with ``ndim`` dimensions (or one of several), checked.
+
+    For inputs whose sizes are not known in advance (a trajectory's coordinates, sample
+    times, points); a scalar counts as one entry of a vector when ``ndim`` allows 1 but
+    not 0. The caller checks the sizes.
+
+    Raises:
+        InvalidInputError: None, non-numeric (text, booleans, complex), ragged, another
+            number of dimensions, NaN, or inf when not allowed.
+    """
+    dims = (ndim,) if isinstance(ndim, int) else tuple(ndim)
+    expected = f"a real array with {' or '.join(map(str, dims))} dimension(s)"
+    arr = _real_array(value, name, expected)
+    if arr.ndim == 0 and 0 not in dims and 1 in dims:
+        arr = arr.reshape(1)
+    if arr.ndim not in dims:
+        raise InvalidInputError(
+            f"{name} must be {expected}, got shape {arr.shape}",
+            name=name,
+            expected=expected,
+            received=arr.shape,
+        )
+    _check_finite(arr, name, allow_inf)
+    return arr

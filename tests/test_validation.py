@@ -15,6 +15,7 @@ from pcontrol.validation import (
     as_mapping,
     as_matrix,
     as_names,
+    as_real_array,
     as_scalar,
     as_spd,
     as_text,
@@ -167,3 +168,16 @@ def test_as_mapping():
     assert as_mapping({}, "x") == {}
     for value in (None, [], "a", 1.0, {1: 2}, [("a", 1)]):
         _refused(lambda v: as_mapping(v, "x"), value)
+
+
+def test_as_real_array():
+    assert as_real_array(2.0, "x").shape == (1,)
+    assert as_real_array([[1, 2]], "x", 2).shape == (1, 2)
+    assert as_real_array([1, 2], "x", (1, 2)).shape == (2,)
+    assert as_real_array(np.zeros((0, 3)), "x", 2).shape == (0, 3)
+    assert np.isinf(as_real_array([np.inf], "x", allow_inf=True)).all()
+    for value in (None, "a", [True], [1j], [[1], [1, 2]], [np.nan], [np.inf], {"a": 1}):
+        _refused(lambda v: as_real_array(v, "x"), value)
+    err = _refused(lambda v: as_real_array(v, "x", 2), [1.0, 2.0])
+    assert err.received == (2,)
+    _refused(lambda v: as_real_array(v, "x", 0), [1.0])
