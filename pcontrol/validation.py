@@ -38,6 +38,7 @@ __all__ = [
     "as_spd",
     "as_text",
     "as_vector",
+    "brief",
     "check_magnitude",
     "check_options",
 ]
@@ -513,3 +514,21 @@ def as_real_array(
         )
     _check_finite(arr, name, allow_inf)
     return arr
+
+
+def brief(value: Any, limit: int = 6) -> str:
+    """Short text of an array for reprs and messages: its values when few, else a summary.
+
+    Up to ``limit`` entries: ``[1, 2.5]`` (4 significant digits); more: ``(3, 4) in
+    [-1.2, 3]`` (the shape and the range of the finite entries, plus how many are not).
+    """
+    arr = np.asarray(value)
+    if arr.dtype.kind not in _REAL_KINDS + {"b"}:
+        return _describe(value)
+    arr = arr.astype(float)
+    if arr.size <= limit:
+        return "[" + ", ".join(f"{x:.4g}" for x in arr.ravel()) + "]"
+    good = arr[np.isfinite(arr)]
+    text = f"{arr.shape} in [{good.min():.4g}, {good.max():.4g}]" if good.size else f"{arr.shape}"
+    bad = arr.size - good.size
+    return text + (f", {bad} not finite" if bad else "")

@@ -20,6 +20,7 @@ from pcontrol.validation import (
     as_spd,
     as_text,
     as_vector,
+    brief,
     check_magnitude,
     check_options,
 )
@@ -181,3 +182,12 @@ def test_as_real_array():
     err = _refused(lambda v: as_real_array(v, "x", 2), [1.0, 2.0])
     assert err.received == (2,)
     _refused(lambda v: as_real_array(v, "x", 0), [1.0])
+
+
+def test_brief():
+    assert brief([1, 2.5]) == "[1, 2.5]"
+    assert brief(np.array([[1.0, 2.0]])) == "[1, 2]"
+    assert brief(np.arange(12.0).reshape(3, 4)) == "(3, 4) in [0, 11]"
+    assert brief([1.0] * 6 + [np.nan]) == "(7,) in [1, 1], 1 not finite"
+    assert brief([np.nan] * 8) == "(8,), 8 not finite"
+    assert brief("abc") == "'abc'"
