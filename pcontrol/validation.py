@@ -523,7 +523,7 @@ def brief(value: Any, limit: int = 6) -> str:
     [-1.2, 3]`` (the shape and the range of the finite entries, plus how many are not).
     """
     arr = np.asarray(value)
-    if arr.dtype.kind not in _REAL_KINDS + {"b"}:
+    if arr.dtype.kind not in _REAL_KINDS | {"b"}:
         return _describe(value)
     arr = arr.astype(float)
     if arr.size <= limit:
