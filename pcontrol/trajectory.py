@@ -10,10 +10,17 @@ Three kinds cover the usual needs:
   for rest-to-rest motions);
 * :class:`SampledTrajectory`: user samples through a C2 cubic spline (``scipy``), so that the
   acceleration is continuous.
+
+Every constructor checks its arguments (:mod:`pcontrol.validation`): real, finite numbers
+of consistent sizes; positions, amplitudes, phases and frequencies of magnitude at most
+:data:`~pcontrol.validation.MAX_MAGNITUDE` (1e6), so that a sinusoid's samples are finite
+at every time. A time ``t`` must be a finite real number (not a boolean, not text). A
+polynomial that overflows at a late time raises instead of returning inf.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple, Protocol, runtime_checkable
 
@@ -21,14 +28,16 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .errors import InvalidInputError
-from .validation import as_vector
+from .validation import as_choice, as_real_array, as_scalar, as_vector, brief, check_magnitude
 
 __all__ = [
+    "BOUNDARIES",
     "Polynomial",
     "ReferenceSample",
     "SampledTrajectory",
     "Sinusoid",
     "Trajectory",
+    "check_time",
     "paper_trajectory",
 ]
 
@@ -62,23 +71,46 @@ class Trajectory(Protocol):
         ...
 
 
-def _check_time(t: float) -> float:
-    t = float(t)
-    if not np.isfinite(t):
+BOUNDARIES = ("clamped", "natural", "not-a-knot", "periodic")
+"""End conditions of :class:`SampledTrajectory` (``scipy.interpolate.CubicSpline``'s)."""
+
+
+def check_time(t: float, name: str = "t") -> float:
+    """A time [s]: a finite real number (fast for a Python or numpy float or int).
+
+    Raises:
+        InvalidInputError: None, text, a boolean, complex, NaN or inf.
+    """
+    if (isinstance(t, float) or type(t) is int) and math.isfinite(t):
+        return float(t)
+    return as_scalar(t, name)
+
+
+def _coordinates(value: object, name: str, size: int | None = None) -> np.ndarray:
+    """A vector of coordinates, of any size >= 1 (or ``size``), bounded (internal)."""
+    arr = as_real_array(value, name, 1) if size is None else as_vector(value, size, name)
+    if arr.size == 0:
         raise InvalidInputError(
-            f"time must be finite, got {t}", name="t", expected="finite", received=t
+            f"{name} must have at least one coordinate, got none",
+            name=name,
+            expected="(m,) with m >= 1",
+            received=arr.shape,
         )
-    return t
+    return check_magnitude(arr, name)
 
 
 class Sinusoid:
     r"""Per-coordinate sinusoids :math:`c + a\sin(\omega t + \varphi)`.
 
     Args:
-        offset: c (m,) [rad or m].
+        offset: c (m,) [rad or m] (a scalar for m = 1).
         amplitude: a (m,) [rad or m].
         frequency: omega (m,) [rad/s].
         phase: phi (m,) [rad]; default 0.
+
+    Raises:
+        InvalidInputError: Non-numeric, non-finite or mismatched arguments, or a magnitude
+            above 1e6 (:data:`~pcontrol.validation.MAX_MAGNITUDE`).
     """
 
     def __init__(
@@ -88,16 +120,17 @@ class Sinusoid:
         frequency: Sequence[float],
         phase: Sequence[float] | None = None,
     ) -> None:
-        self.offset = np.atleast_1d(np.array(offset, dtype=float))
+        self.offset = _coordinates(offset, "offset")
         self.size = self.offset.size
-        self.amplitude = as_vector(amplitude, self.size, "amplitude")
-        self.frequency = as_vector(frequency, self.size, "frequency")
-        self.phase = np.zeros(self.size) if phase is None else as_vector(phase, self.size, "phase")
-        as_vector(self.offset, self.size, "offset")
+        self.amplitude = _coordinates(amplitude, "amplitude", self.size)
+        self.frequency = _coordinates(frequency, "frequency", self.size)
+        self.phase = (
+            np.zeros(self.size) if phase is None else _coordinates(phase, "phase", self.size)
+        )
 
     def __call__(self, t: float) -> ReferenceSample:
         """The desired motion at time t [s]."""
-        arg = self.frequency * _check_time(t) + self.phase
+        arg = self.frequency * check_time(t) + self.phase
         s, c = np.sin(arg), np.cos(arg)
         w = self.frequency
         return ReferenceSample(
@@ -107,9 +140,10 @@ class Sinusoid:
         )
 
     def __repr__(self) -> str:
+        phase = f", phase={brief(self.phase)}" if self.phase.any() else ""
         return (
-            f"Sinusoid(offset={self.offset.tolist()}, amplitude={self.amplitude.tolist()}, "
-            f"frequency={self.frequency.tolist()}, phase={self.phase.tolist()})"
+            f"Sinusoid(size={self.size}, offset={brief(self.offset)}, "
+            f"amplitude={brief(self.amplitude)}, frequency={brief(self.frequency)}{phase})"
         )
 
 
@@ -122,10 +156,15 @@ class Polynomial:
     r"""Per-coordinate polynomials in time, :math:`\theta_d(t) = \sum_j c_j (t - t_0)^j`.
 
     Args:
-        coefficients: (degree + 1, m) array, lowest degree first.
+        coefficients: (degree + 1, m) array, lowest degree first ((degree + 1,) for m = 1).
         t0: Time origin [s].
         t_end: After it the trajectory holds its final position (zero velocity and
-            acceleration); ``None`` extrapolates.
+            acceleration); ``None`` extrapolates. Not before ``t0``.
+
+    Raises:
+        InvalidInputError: Non-numeric or non-finite coefficients, an empty array, a
+            ``t_end`` before ``t0``; (when called) a time at which the polynomial
+            overflows.
     """
 
     def __init__(
@@ -134,20 +173,27 @@ class Polynomial:
         t0: float = 0.0,
         t_end: float | None = None,
     ) -> None:
-        c = np.array(coefficients, dtype=float)
+        c = as_real_array(coefficients, "coefficients", (1, 2))
         if c.ndim == 1:
             c = c[:, None]
-        if c.ndim != 2 or c.shape[0] < 1 or not np.all(np.isfinite(c)):
+        if c.shape[0] < 1 or c.shape[1] < 1:
             raise InvalidInputError(
-                f"coefficients must be a finite (degree + 1, m) array, got shape {c.shape}",
+                f"coefficients must be a (degree + 1, m) array, got shape {c.shape}",
                 name="coefficients",
                 expected="(degree + 1, m)",
                 received=c.shape,
             )
         self.coefficients = c
         self.size = c.shape[1]
-        self.t0 = float(t0)
-        self.t_end = None if t_end is None else float(t_end)
+        self.t0 = check_time(t0, "t0")
+        self.t_end = None if t_end is None else check_time(t_end, "t_end")
+        if self.t_end is not None and self.t_end < self.t0:
+            raise InvalidInputError(
+                f"t_end must not be before t0 = {self.t0:g} s, got {self.t_end:g} s",
+                name="t_end",
+                expected=f">= {self.t0:g}",
+                received=self.t_end,
+            )
         j = np.arange(c.shape[0], dtype=float)
         # derivative coefficients, lowest degree first (zero rows for low degrees)
         self._d1 = np.vstack([(j[1:, None] * c[1:]), np.zeros((1, self.size))])
@@ -160,17 +206,21 @@ class Polynomial:
         """Rest-to-rest quintic from ``start`` to ``goal`` in ``duration`` [s].
 
         Velocity and acceleration are zero at both ends.
+
+        Args:
+            start: Start positions (m,) [rad or m].
+            goal: Goal positions (m,) [rad or m].
+            duration: Time to get there [s], > 0.
+            t0: Start time [s].
+
+        Raises:
+            InvalidInputError: Non-numeric, non-finite or mismatched arguments, a
+                magnitude above 1e6, a duration <= 0.
         """
-        start_v = np.atleast_1d(np.array(start, dtype=float))
-        goal_v = as_vector(goal, start_v.size, "goal")
-        duration = float(duration)
-        if not duration > 0:
-            raise InvalidInputError(
-                f"duration must be > 0, got {duration}",
-                name="duration",
-                expected="> 0",
-                received=duration,
-            )
+        start_v = _coordinates(start, "start")
+        goal_v = _coordinates(goal, "goal", start_v.size)
+        duration = as_scalar(duration, "duration", minimum=0.0, strict=True)
+        t0 = check_time(t0, "t0")
         delta = goal_v - start_v
         T = duration
         coeffs = np.zeros((6, start_v.size))
@@ -181,19 +231,39 @@ class Polynomial:
         return cls(coeffs, t0=t0, t_end=t0 + T)
 
     def __call__(self, t: float) -> ReferenceSample:
-        """The desired motion at time t [s]."""
-        t = _check_time(t)
+        """The desired motion at time t [s].
+
+        Raises:
+            InvalidInputError: t not a finite number, or the polynomial overflows there.
+        """
+        t = check_time(t)
         hold = self.t_end is not None and t > self.t_end
         tau = (self.t_end if hold else t) - self.t0
         c = self.coefficients
-        powers = tau ** np.arange(c.shape[0])
-        pos = powers @ c
-        if hold:
-            zero = np.zeros(self.size)
-            return ReferenceSample(pos, zero, zero.copy())
-        vel = powers @ self._d1[: c.shape[0]]
-        acc = powers @ self._d2[: c.shape[0]]
+        with np.errstate(over="ignore", invalid="ignore"):
+            powers = tau ** np.arange(c.shape[0])
+            pos = powers @ c
+            if hold:
+                zero = np.zeros(self.size)
+                vel, acc = zero, zero.copy()
+            else:
+                vel = powers @ self._d1[: c.shape[0]]
+                acc = powers @ self._d2[: c.shape[0]]
+        if not (np.isfinite(pos).all() and np.isfinite(vel).all() and np.isfinite(acc).all()):
+            raise InvalidInputError(
+                f"the polynomial overflows at t = {t:g} s (not finite there)",
+                name="t",
+                expected="a time at which the polynomial is finite",
+                received=t,
+            )
         return ReferenceSample(pos, vel, acc)
+
+    def __repr__(self) -> str:
+        end = "" if self.t_end is None else f", t_end={self.t_end:g}"
+        return (
+            f"Polynomial(size={self.size}, degree={self.coefficients.shape[0] - 1}, "
+            f"t0={self.t0:g}{end})"
+        )
 
 
 class SampledTrajectory:
@@ -207,6 +277,12 @@ class SampledTrajectory:
             ``"not-a-knot"`` or ``"periodic"``.
 
     Outside [times[0], times[-1]] it holds the end samples (zero velocity and acceleration).
+
+    Raises:
+        InvalidInputError: Non-numeric or non-finite samples, fewer than 2, mismatched
+            sizes, times not strictly increasing, positions of magnitude above 1e6, an
+            unknown boundary condition (:data:`BOUNDARIES`), or samples whose spline
+            overflows (times too close together).
     """
 
     def __init__(
@@ -215,11 +291,12 @@ class SampledTrajectory:
         positions: np.ndarray | Sequence[Sequence[float]],
         boundary: str = "clamped",
     ) -> None:
-        t = np.array(times, dtype=float)
-        x = np.array(positions, dtype=float)
+        t = as_real_array(times, "times", 1)
+        x = check_magnitude(as_real_array(positions, "positions", (1, 2)), "positions")
+        boundary = as_choice(boundary, "boundary", BOUNDARIES)
         if x.ndim == 1:
             x = x[:, None]
-        if t.ndim != 1 or t.size < 2 or x.shape[0] != t.size:
+        if t.size < 2 or x.shape[0] != t.size or x.shape[1] < 1:
             raise InvalidInputError(
                 f"need N >= 2 times and (N, m) positions, got times {t.shape} and positions "
                 f"{x.shape}",
@@ -227,32 +304,44 @@ class SampledTrajectory:
                 expected=(t.size, "m"),
                 received=x.shape,
             )
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
-            raise InvalidInputError(
-                "times and positions must be finite", name="positions", received="NaN or inf"
-            )
         if np.any(np.diff(t) <= 0):
             raise InvalidInputError(
                 "times must be strictly increasing", name="times", expected="increasing", received=t
             )
         try:
-            self._spline = CubicSpline(t, x, axis=0, bc_type=boundary)
+            with np.errstate(all="ignore"):  # overflow is checked below
+                self._spline = CubicSpline(t, x, axis=0, bc_type=boundary)
+                self._d1 = self._spline.derivative(1)
+                self._d2 = self._spline.derivative(2)
         except ValueError as exc:
             raise InvalidInputError(
                 f"cannot build the spline: {exc}", name="boundary", received=boundary
             ) from None
-        self._d1 = self._spline.derivative(1)
-        self._d2 = self._spline.derivative(2)
+        if not (np.isfinite(self._d1.c).all() and np.isfinite(self._d2.c).all()):
+            raise InvalidInputError(
+                "the spline through these samples overflows (samples too close in time for "
+                "their positions)",
+                name="times",
+                expected="a spline with finite derivatives",
+                received=brief(np.diff(t)),
+            )
         self.times = t
         self.size = x.shape[1]
+        self.boundary = boundary
 
     def __call__(self, t: float) -> ReferenceSample:
         """The desired motion at time t [s]."""
-        t = _check_time(t)
+        t = check_time(t)
         if t < self.times[0] or t > self.times[-1]:
             end = self.times[0] if t < self.times[0] else self.times[-1]
             zero = np.zeros(self.size)
             return ReferenceSample(np.asarray(self._spline(end)), zero, zero.copy())
         return ReferenceSample(
             np.asarray(self._spline(t)), np.asarray(self._d1(t)), np.asarray(self._d2(t))
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"SampledTrajectory(size={self.size}, samples={self.times.size}, "
+            f"t=[{self.times[0]:g}, {self.times[-1]:g}] s, boundary={self.boundary!r})"
         )

@@ -522,7 +522,10 @@ def brief(value: Any, limit: int = 6) -> str:
     Up to ``limit`` entries: ``[1, 2.5]`` (4 significant digits); more: ``(3, 4) in
     [-1.2, 3]`` (the shape and the range of the finite entries, plus how many are not).
     """
-    arr = np.asarray(value)
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):  # ragged
+        return _describe(value)
     if arr.dtype.kind not in _REAL_KINDS | {"b"}:
         return _describe(value)
     arr = arr.astype(float)

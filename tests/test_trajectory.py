@@ -73,7 +73,7 @@ def test_sampled_spline():
         SampledTrajectory([0, 1, 1], [[0], [1], [2]])
     with pytest.raises(InvalidInputError, match="N >= 2"):
         SampledTrajectory([0], [[0]])
-    with pytest.raises(InvalidInputError, match="finite"):
+    with pytest.raises(InvalidInputError, match="NaN"):
         SampledTrajectory([0, 1], [[0], [np.nan]])
 
 
@@ -83,3 +83,81 @@ def test_bad_time_and_sizes():
         traj(np.nan)
     with pytest.raises(InvalidInputError, match="shape"):
         Sinusoid([0, 0], [1], [1, 1])
+
+
+@pytest.mark.parametrize("t", [None, "0.5", True, 1j, [0.5], np.inf, -np.inf])
+def test_a_time_is_a_finite_real_number(t):
+    for traj in (
+        paper_trajectory(),
+        Polynomial([[0.0], [1.0]]),
+        SampledTrajectory([0.0, 1.0], [[0.0], [1.0]]),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            traj(t)
+        assert info.value.name == "t"
+
+
+def test_numpy_times_are_times():
+    traj = paper_trajectory()
+    assert np.array_equal(traj(np.float64(0.3)).position, traj(0.3).position)
+    assert np.array_equal(traj(np.int64(1)).position, traj(1).position)
+    assert np.array_equal(traj(np.array(0.3)).position, traj(0.3).position)
+
+
+def test_a_polynomial_that_overflows_raises_instead_of_returning_inf():
+    p = Polynomial([[0.0], [0.0], [0.0], [0.0], [0.0], [1.0]])
+    assert np.isfinite(p(1e61).position).all()  # 1e305
+    with pytest.raises(InvalidInputError, match="overflows at t = 1e\\+62") as info:
+        p(1e62)
+    assert info.value.name == "t"
+    with pytest.raises(InvalidInputError, match="t_end") as info:
+        Polynomial([[0.0]], t0=1.0, t_end=0.5)
+
+
+def test_magnitudes_that_make_samples_overflow_are_refused():
+    # a w^2 = 1e200 * 1e6^2 would be finite, but 1e200 is refused before
+    for args, name in (
+        (([1e7], [0.1], [1.0]), "offset"),
+        (([0.0], [1e7], [1.0]), "amplitude"),
+        (([0.0], [0.1], [1e200]), "frequency"),
+        (([0.0], [0.1], [1.0], [1e7]), "phase"),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            Sinusoid(*args)
+        assert info.value.name == name
+    s = Sinusoid([1e6], [1e6], [1e6], [1e6])  # the bound itself: finite everywhere
+    assert all(np.isfinite(x).all() for x in s(1e300))
+    with pytest.raises(InvalidInputError) as info:
+        SampledTrajectory([0.0, 1.0], [[0.0], [2e6]])
+    assert info.value.name == "positions"
+
+
+def test_a_spline_whose_derivatives_overflow_is_refused():
+    with pytest.raises(InvalidInputError, match="overflows") as info:
+        SampledTrajectory([0.0, 1e-300, 2e-300], [[0.0], [1e6], [0.0]])
+    assert info.value.name == "times"
+
+
+def test_an_unknown_boundary_lists_the_valid_ones():
+    with pytest.raises(InvalidInputError, match="'clamped', 'natural'") as info:
+        SampledTrajectory([0.0, 1.0], [[0.0], [1.0]], boundary="free")
+    assert info.value.name == "boundary"
+    with pytest.raises(InvalidInputError, match="cannot build the spline"):
+        SampledTrajectory([0.0, 1.0], [[0.0], [1.0]], boundary="periodic")
+
+
+def test_reprs_are_short():
+    assert repr(paper_trajectory()) == (
+        "Sinusoid(size=2, offset=[1, 2], amplitude=[0.2, 0.2], frequency=[5, 8])"
+    )
+    assert repr(Sinusoid(np.zeros(8), np.ones(8), np.arange(8.0), np.ones(8))) == (
+        "Sinusoid(size=8, offset=(8,) in [0, 0], amplitude=(8,) in [1, 1], "
+        "frequency=(8,) in [0, 7], phase=(8,) in [1, 1])"
+    )
+    assert repr(Polynomial.quintic([0.0, 1.0], [1.0, 3.0], 2.0, t0=1.0)) == (
+        "Polynomial(size=2, degree=5, t0=1, t_end=3)"
+    )
+    times = np.linspace(0.0, 5.0, 50)
+    assert repr(SampledTrajectory(times, np.zeros((50, 3)))) == (
+        "SampledTrajectory(size=3, samples=50, t=[0, 5] s, boundary='clamped')"
+    )
