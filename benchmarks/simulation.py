@@ -109,7 +109,11 @@ def mujoco_loop(jit: bool):
     import mujoco
 
     def run(duration):
-        robot = pcontrol.load_robot("redundant_2dof", format="mjcf")
+        # MuJoCo's loops are soft (gaps of 5e-3 m, |A v| up to 0.1 m/s): the controller
+        # takes the measured states as they are
+        robot = pcontrol.load_robot(
+            "redundant_2dof", format="mjcf", closure_tolerance=pcontrol.ClosureTolerance.ignore()
+        )
         ctrl = controller(robot, jit)
         m = mujoco.MjModel.from_xml_path(str(robot.source))
         m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4

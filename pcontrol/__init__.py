@@ -54,6 +54,7 @@ from .distribution import (
 from .errors import (
     AssemblyError,
     AssemblyModeWarning,
+    ClosureWarning,
     InvalidInputError,
     LoopClosureError,
     OutputError,
@@ -68,6 +69,8 @@ from .errors import (
 from .identification import IdentificationResult, fourier_excitation, identify
 from .model import (
     AssemblyResult,
+    ClosureCheck,
+    ClosureTolerance,
     CompatibilityResult,
     Conditioning,
     ForwardDynamics,
@@ -82,6 +85,7 @@ from .model import (
     TaskSpace,
     TaskSpaceSample,
     TaskSpaceTrajectory,
+    check_closure,
     constraint_dynamics,
     forward_dynamics,
     link_parameters,
@@ -106,6 +110,9 @@ __all__ = [
     "AssemblyError",
     "AssemblyModeWarning",
     "AssemblyResult",
+    "ClosureCheck",
+    "ClosureTolerance",
+    "ClosureWarning",
     "CompatibilityResult",
     "ComputedTorqueController",
     "Conditioning",
@@ -155,6 +162,7 @@ __all__ = [
     "UnknownNameError",
     "__version__",
     "bundled_robots",
+    "check_closure",
     "check_reference",
     "constraint_dynamics",
     "default_parameter_bounds",

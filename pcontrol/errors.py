@@ -19,6 +19,7 @@ Tree::
     └── OutputError                    a result cannot be written (existing file, unwritable)
 
     SingularityWarning (a UserWarning)     close to a singularity
+    ClosureWarning (a UserWarning)         a state given in full coordinates is off the loops
     AssemblyModeWarning (a UserWarning)    pcontrol chose an assembly mode (no home pose given)
 
 Every error pickles with its message and attributes (``__reduce__``), so that a process
@@ -34,6 +35,7 @@ from typing import Any
 __all__ = [
     "AssemblyError",
     "AssemblyModeWarning",
+    "ClosureWarning",
     "InvalidInputError",
     "LoopClosureError",
     "OutputError",
@@ -198,6 +200,14 @@ class OutputError(PControlError, OSError):
 
 class SingularityWarning(UserWarning):
     """Issued when a condition number exceeds the warning threshold (but not the error one)."""
+
+
+class ClosureWarning(UserWarning):
+    """Issued when a state given in full coordinates (q, v) is off the loops.
+
+    Its closure residual max |H(q)| or its velocity residual max |A v| exceeds the warning
+    tolerance of the robot's :class:`pcontrol.ClosureTolerance` (but not the error one).
+    """
 
 
 class AssemblyModeWarning(UserWarning):

@@ -86,9 +86,19 @@ def check_time(t: float, name: str = "t") -> float:
     return as_scalar(t, name)
 
 
-def _coordinates(value: object, name: str, size: int | None = None) -> np.ndarray:
-    """A vector of coordinates, of any size >= 1 (or ``size``), bounded (internal)."""
-    arr = as_real_array(value, name, 1) if size is None else as_vector(value, size, name)
+def _coordinates(
+    value: object, name: str, size: int | None = None, like: str = "offset"
+) -> np.ndarray:
+    """A vector of coordinates, of any size >= 1 (or ``size``, that of ``like``), bounded."""
+    if size is None:
+        arr = as_real_array(value, name, 1)
+    else:
+        try:
+            arr = as_vector(value, size, name)
+        except InvalidInputError as exc:
+            if exc.expected == (size,):  # a size mismatch: say with what
+                exc.relocate(suffix=f" (the size of {like})")
+            raise
     if arr.size == 0:
         raise InvalidInputError(
             f"{name} must have at least one coordinate, got none",
@@ -218,7 +228,7 @@ class Polynomial:
                 magnitude above 1e6, a duration <= 0.
         """
         start_v = _coordinates(start, "start")
-        goal_v = _coordinates(goal, "goal", start_v.size)
+        goal_v = _coordinates(goal, "goal", start_v.size, "start")
         duration = as_scalar(duration, "duration", minimum=0.0, strict=True)
         t0 = check_time(t0, "t0")
         delta = goal_v - start_v

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from .fallback import infeasible
+from ..validation import as_instance
+from .fallback import finite_result, infeasible
 from .problem import ROUNDING, ZERO_ENTRY, Distribution, DistributionProblem, DistributionStatus
 
 __all__ = ["ExactBounded", "exact_bounded_solution"]
@@ -82,7 +83,12 @@ class ExactBounded:
     name = "exact_bounded"
 
     def __call__(self, problem: DistributionProblem) -> Distribution:
-        """Distribute u (see the class)."""
+        """Distribute u (see the class).
+
+        Torques that overflow (not finite) are replaced by finite bounded ones reported
+        ``SOLVER_FAILED`` (:func:`~pcontrol.distribution.fallback.finite_result`).
+        """
+        problem = as_instance(problem, DistributionProblem, "problem", "a DistributionProblem")
         if problem.r >= 2:
             raise InvalidInputError(
                 f"exact_bounded handles redundancy r <= 1, this problem has r = {problem.r} "
@@ -92,8 +98,11 @@ class ExactBounded:
                 expected="r <= 1",
                 received=problem.r,
             )
-        result = exact_bounded_solution(problem, self.name, None, DistributionStatus.OK)
-        return infeasible(problem, self.name, None) if result is None else result
+        with np.errstate(all="ignore"):  # overflow is caught by finite_result
+            result = exact_bounded_solution(problem, self.name, None, DistributionStatus.OK)
+        if result is None:
+            return infeasible(problem, self.name, None)
+        return finite_result(problem, result)
 
     def __repr__(self) -> str:
         return "ExactBounded()"

@@ -8,15 +8,18 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import InvalidInputError
+from ..validation import as_flag, check_options
 from .exact_bounded import ExactBounded
 from .min_norm import MinimumNorm
 from .osqp_in_place import InPlaceOSQP
 from .qp import QuadraticProgram
 
-__all__ = ["DISTRIBUTORS", "make_distributor"]
+__all__ = ["DISTRIBUTORS", "QP_OPTIONS", "make_distributor"]
 
 DISTRIBUTORS = ("min_norm", "exact_bounded", "qp")
 """Names accepted by :func:`make_distributor`."""
+QP_OPTIONS = ("solver", "settings", "warm_start", "tolerance", "in_place")
+"""Options of :func:`make_distributor` for ``"qp"``."""
 
 
 def make_distributor(name: str, **options: Any) -> MinimumNorm | ExactBounded | QuadraticProgram:
@@ -30,11 +33,20 @@ def make_distributor(name: str, **options: Any) -> MinimumNorm | ExactBounded | 
             closed forms take none.
 
     Raises:
-        InvalidInputError: Unknown name, or options for a closed form.
+        InvalidInputError: Unknown name (listing :data:`DISTRIBUTORS`), an unknown option
+            (listing :data:`QP_OPTIONS`), options for a closed form, a bad option value.
         SolverNotInstalledError: The QP solver asked for is not installed.
     """
+    if not isinstance(name, str) or name not in DISTRIBUTORS:
+        raise InvalidInputError(
+            f"unknown distributor {name!r:.60} (name); valid names: {', '.join(DISTRIBUTORS)}",
+            name="name",
+            expected=DISTRIBUTORS,
+            received=repr(name)[:60],
+        )
     if name == "qp":
-        if options.pop("in_place", False):
+        check_options(options, QP_OPTIONS, "make_distributor('qp')")
+        if as_flag(options.pop("in_place", False), "in_place"):
             if options.get("solver", "osqp") != "osqp" or "warm_start" in options:
                 raise InvalidInputError(
                     "in_place=True is OSQP's own interface: give no other solver and no "
@@ -55,9 +67,4 @@ def make_distributor(name: str, **options: Any) -> MinimumNorm | ExactBounded | 
                 received=sorted(options),
             )
         return MinimumNorm() if name == "min_norm" else ExactBounded()
-    raise InvalidInputError(
-        f"unknown distributor {name!r}; valid names: {', '.join(DISTRIBUTORS)}",
-        name="name",
-        expected=DISTRIBUTORS,
-        received=name,
-    )
+    raise AssertionError(name)  # pragma: no cover - as_choice refused the others

@@ -5,9 +5,13 @@ r"""What every limit-aware method returns when u cannot be realised within the l
   feasible problem it is the QP's own solution (so it is also the bounded solution when a
   QP solver fails);
 * :func:`damped_distribution`: damped least squares near an actuation singularity (the
-  controllers' ``"damped"`` singularity policy).
+  controllers' ``"damped"`` singularity policy);
+* :func:`finite_result`: what every method returns through, so that torques that are not
+  finite (arithmetic that overflowed, e.g. on a force term G of entries near 1e155) become
+  a finite bounded solution reported ``SOLVER_FAILED``, never ``OK``.
 
-Imports: numpy, scipy, :mod:`pcontrol.distribution.problem`.
+Imports: numpy, scipy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
+:mod:`pcontrol.distribution.problem`.
 """
 
 from __future__ import annotations
@@ -15,9 +19,17 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize
 
-from .problem import Distribution, DistributionProblem, DistributionStatus
+from ..errors import InvalidInputError
+from ..validation import as_instance, as_matrix, as_real_array, as_scalar, as_vector
+from .problem import ROUNDING, Distribution, DistributionProblem, DistributionStatus
 
-__all__ = ["damped_distribution", "infeasible", "least_motion_error"]
+__all__ = [
+    "bounded_fallback",
+    "damped_distribution",
+    "finite_result",
+    "infeasible",
+    "least_motion_error",
+]
 
 
 def least_motion_error(problem: DistributionProblem) -> np.ndarray:
@@ -43,8 +55,13 @@ def least_motion_error(problem: DistributionProblem) -> np.ndarray:
         problem: The problem.
 
     Returns:
-        tau (n_a,), within the limits.
+        tau (n_a,), within the limits (not finite only when the problem's own arithmetic
+        overflows: :func:`finite_result` catches that).
+
+    Raises:
+        InvalidInputError: Not a :class:`~pcontrol.DistributionProblem`.
     """
+    problem = as_instance(problem, DistributionProblem, "problem", "a DistributionProblem")
     lower, upper = problem.lower, problem.upper
     A = problem.J_a.T
     u = problem.u
@@ -129,9 +146,73 @@ def _active_set(
 
 def infeasible(problem: DistributionProblem, method: str, solver: str | None) -> Distribution:
     """The least-motion-error torques, reported ``INFEASIBLE``."""
-    return problem._result(
-        least_motion_error(problem), DistributionStatus.INFEASIBLE, method, solver
+    return finite_result(
+        problem,
+        problem._result(
+            _least_motion_error(problem), DistributionStatus.INFEASIBLE, method, solver
+        ),
     )
+
+
+def _least_motion_error(problem: DistributionProblem) -> np.ndarray:
+    """:func:`least_motion_error`, NaN instead of an error when its arithmetic fails."""
+    try:
+        with np.errstate(all="ignore"):
+            return least_motion_error(problem)
+    except (ValueError, np.linalg.LinAlgError):  # scipy refuses non-finite inputs
+        return np.full(problem.n_a, np.nan)
+
+
+def bounded_fallback(problem: DistributionProblem) -> np.ndarray:
+    """Finite torques within the limits, whatever the problem's magnitudes.
+
+    The least-motion-error torques of the problem without its weight and force term (W = I,
+    no G: the plain 2-norm, whose arithmetic involves only J_a, u and the limits); if even
+    those are not finite (u beyond what J_a's pseudo-inverse can represent), the
+    minimum-norm torques clipped into the limits, and at last zero clipped into them.
+
+    Returns:
+        tau (n_a,), finite and within the limits.
+    """
+    plain = DistributionProblem._trusted(
+        problem.J_a,
+        problem.u,
+        problem.lower,
+        problem.upper,
+        None,
+        None,
+        None,
+        problem._svd,
+        problem.motion_weight,
+    )
+    tau = _least_motion_error(plain)
+    if not np.isfinite(tau).all():
+        with np.errstate(all="ignore"):
+            tau = np.array(plain.particular)
+        if not np.isfinite(tau).all():
+            tau = np.zeros(problem.n_a)
+    return np.minimum(np.maximum(tau, problem.lower), problem.upper)
+
+
+def finite_result(problem: DistributionProblem, result: Distribution) -> Distribution:
+    """``result`` if its torques and diagnostics are finite, else the bounded fallback.
+
+    The fallback (:func:`bounded_fallback`) is reported ``SOLVER_FAILED`` when it realises u
+    (to the rounding tolerance) and ``INFEASIBLE`` when it does not: a method whose output
+    is not finite never reports ``OK``.
+    """
+    if (
+        np.isfinite(result.tau_a).all()
+        and np.isfinite(result.gamma).all()
+        and np.isfinite(result.motion_residual)
+    ):
+        return result
+    tau = bounded_fallback(problem)
+    fallback = problem._result(tau, DistributionStatus.SOLVER_FAILED, result.method, result.solver)
+    scale = max(1.0, float(np.abs(tau).max(initial=0.0)))
+    if not fallback.motion_residual <= 1e3 * ROUNDING * max(problem.scale, scale):
+        fallback = fallback._replace(status=DistributionStatus.INFEASIBLE)
+    return fallback
 
 
 def damped_distribution(
@@ -158,8 +239,25 @@ def damped_distribution(
 
     Returns:
         The torques, status ``DAMPED``, their motion residual.
+
+    Raises:
+        InvalidInputError: Malformed arguments (``damping`` must be a finite number > 0).
     """
+    J_a = as_real_array(J_a, "J_a", 2)
     n_a, m = J_a.shape
+    u = as_vector(u, m, "u")
+    lower = as_vector(lower, n_a, "lower", allow_inf=True)
+    upper = as_vector(upper, n_a, "upper", allow_inf=True)
+    if (lower > upper).any():
+        raise InvalidInputError(
+            "damped_distribution: lower > upper",
+            name="lower",
+            expected="lower <= upper",
+            received=(lower, upper),
+        )
+    damping = as_scalar(damping, "damping", minimum=0.0, strict=True)
+    if motion_weight is not None:
+        motion_weight = as_matrix(motion_weight, (m, m), "motion_weight")
     A, b = J_a.T, u
     if motion_weight is not None:
         A, b = motion_weight @ A, motion_weight @ b

@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..validation import as_vector
+from ..validation import as_instance, as_real_array, as_vector
+from .fallback import finite_result
 from .problem import ROUNDING, Distribution, DistributionProblem, DistributionStatus
 
 __all__ = ["MinimumNorm", "paper_gamma"]
@@ -24,21 +25,30 @@ class MinimumNorm:
     :math:`\gamma^* = -(N_a^THN_a)^{-1}N_a^T(H\tau_p + c)` (:attr:`DistributionProblem.
     optimal_gamma`): the paper's (37)-(38) generalised to any r, a weight W and the G
     term; r = 0 gives the unique solution. A result outside the limits is clipped into
-    them and reported ``SATURATED`` (never a silent violation).
+    them and reported ``SATURATED`` (never a silent violation); torques that overflow
+    (not finite) are replaced by finite bounded ones reported ``SOLVER_FAILED``
+    (:func:`~pcontrol.distribution.fallback.finite_result`).
     """
 
     name = "min_norm"
 
     def __call__(self, problem: DistributionProblem) -> Distribution:
-        """Distribute u (see the class)."""
-        tau = problem.particular.copy()
-        if problem.r and not problem._plain:
-            tau += problem.null_space @ problem.optimal_gamma
-        violation = problem._clip(tau)
-        status = DistributionStatus.OK
-        if violation and violation > ROUNDING * problem.scale:
-            status = DistributionStatus.SATURATED
-        return problem._result(tau, status, self.name)
+        """Distribute u (see the class).
+
+        Raises:
+            InvalidInputError: ``problem`` is not a :class:`~pcontrol.DistributionProblem`.
+        """
+        problem = as_instance(problem, DistributionProblem, "problem", "a DistributionProblem")
+        with np.errstate(all="ignore"):  # overflow is caught by finite_result
+            tau = problem.particular.copy()
+            if problem.r and not problem._plain:
+                tau += problem.null_space @ problem.optimal_gamma
+            violation = problem._clip(tau)
+            status = DistributionStatus.OK
+            if violation and violation > ROUNDING * problem.scale:
+                status = DistributionStatus.SATURATED
+            result = problem._result(tau, status, self.name)
+        return finite_result(problem, result)
 
     def __repr__(self) -> str:
         return "MinimumNorm()"
@@ -56,9 +66,10 @@ def paper_gamma(tau_1: Any, tau_0: Any) -> float:
         tau_0: A null vector (n_a,), nonzero.
 
     Raises:
-        InvalidInputError: Shapes differ, non-finite entries, or tau_0 = 0.
+        InvalidInputError: Not real vectors, shapes differ, non-finite entries, tau_0 = 0,
+            or a gamma that overflows.
     """
-    t1 = as_vector(tau_1, np.size(tau_1), "tau_1")
+    t1 = as_real_array(tau_1, "tau_1", 1)
     t0 = as_vector(tau_0, t1.size, "tau_0")
     norm2 = float(t0 @ t0)
     if norm2 == 0.0:
@@ -68,4 +79,13 @@ def paper_gamma(tau_1: Any, tau_0: Any) -> float:
             expected="a nonzero null vector",
             received=t0,
         )
-    return -float(t0 @ t1) / norm2
+    with np.errstate(all="ignore"):
+        gamma = -float(t0 @ t1) / norm2
+    if not np.isfinite(gamma):
+        raise InvalidInputError(
+            "paper_gamma: gamma overflows (tau_1 and tau_0 too large or too small)",
+            name="tau_1",
+            expected="a finite gamma",
+            received=gamma,
+        )
+    return gamma

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse
 
+from ..validation import as_instance
 from .problem import Distribution, DistributionProblem, DistributionStatus
 from .qp import QuadraticProgram
 
@@ -138,7 +139,14 @@ class InPlaceOSQP(QuadraticProgram):
         return x
 
     def __call__(self, problem: DistributionProblem) -> Distribution:
-        """Solve the redistribution QP, updating the solver in place (see the class)."""
+        """Solve the redistribution QP, updating the solver in place (see the class).
+
+        Raises:
+            InvalidInputError: ``problem`` is not a :class:`~pcontrol.DistributionProblem`.
+        """
+        problem = as_instance(problem, DistributionProblem, "problem", "a DistributionProblem")
+        if not (np.isfinite(problem.hessian).all() and np.isfinite(problem.gradient).all()):
+            return self._fallback(problem)  # OSQP would be set up with inf: no solve
         low, high = self._bounds(problem)
         shape = (problem.n_a, problem.m)
         ready = self._osqp is not None and self._shape == shape

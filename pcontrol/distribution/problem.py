@@ -88,7 +88,15 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..kernels import distribution as _kernels
 from ..kernels.canonical import null_space_basis
-from ..validation import as_matrix, as_spd, as_vector
+from ..validation import (
+    as_flag,
+    as_matrix,
+    as_real_array,
+    as_scalar,
+    as_spd,
+    as_vector,
+    brief,
+)
 
 __all__ = ["ROUNDING", "ZERO_ENTRY", "Distribution", "DistributionProblem", "DistributionStatus"]
 
@@ -109,8 +117,10 @@ class DistributionStatus(str, enum.Enum):
             into them: u is no longer exactly realised (see ``motion_residual``).
         INFEASIBLE: No torque within the limits realises u: the least-motion-error
             fallback (:func:`least_motion_error`) was returned.
-        SOLVER_FAILED: The QP solver failed (or returned nonsense) on a feasible problem:
-            a bounded solution was returned instead.
+        SOLVER_FAILED: The method failed numerically: the QP solver failed (or returned
+            nonsense) on a feasible problem, or a method's arithmetic overflowed (torques
+            that would not be finite, e.g. a force term G of entries near 1e155): a finite
+            bounded solution was returned instead.
         DAMPED: Near an actuation singularity (J_a near rank deficient) the controller asked
             for a damped least-squares solution (:func:`damped_distribution`): u is
             realised only where the actuators can, with bounded torques.
@@ -147,6 +157,15 @@ class Distribution(NamedTuple):
     limit_violation: float
     method: str
     solver: str | None
+
+    def __repr__(self) -> str:
+        solver = f", solver={self.solver!r}" if self.solver else ""
+        return (
+            f"Distribution(status={str(self.status)!r}, method={self.method!r}{solver}, "
+            f"tau_a={brief(self.tau_a)}, gamma={brief(self.gamma)}, "
+            f"motion_residual={self.motion_residual:.2g}, "
+            f"limit_violation={self.limit_violation:.2g})"
+        )
 
 
 def _frozen(arr: np.ndarray) -> np.ndarray:
@@ -232,22 +251,17 @@ class DistributionProblem:
                 J_a is still checked.
 
         Raises:
-            InvalidInputError: Wrong shape, NaN (or inf where not allowed), lower > upper,
-                a lower limit of +inf or an upper of -inf, W not symmetric positive
-                definite, J_a not of full column rank. The error carries ``name``,
-                ``expected`` and ``received``.
+            InvalidInputError: Not real numbers (text, booleans, complex, a mapping), wrong
+                shape, NaN (or inf where not allowed), lower > upper, a lower limit of +inf
+                or an upper of -inf, W not symmetric positive definite, J_a not of full
+                column rank. The error carries ``name``, ``expected`` and ``received``.
+
+        Magnitudes are not bounded (u, W, G, g enter linearly); a method whose arithmetic
+        overflows on them reports ``SOLVER_FAILED`` with finite bounded torques.
         """
-        if trusted:
+        if as_flag(trusted, "trusted"):
             return cls._trusted(J_a, u, lower, upper, W, G, g, svd, motion_weight)
-        try:
-            J_arr = J_a if isinstance(J_a, np.ndarray) else np.asarray(J_a, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError(
-                f"redistribution: J_a must be a numeric matrix (n_a, m): {exc}",
-                name="J_a",
-                expected="(n_a, m)",
-                received=type(J_a).__name__,
-            ) from None
+        J_arr = as_real_array(J_a, "J_a", (0, 1, 2))
         if J_arr.ndim != 2 or J_arr.shape[1] < 1 or J_arr.shape[0] < J_arr.shape[1]:
             raise InvalidInputError(
                 "redistribution: J_a must be a matrix (n_a, m) with n_a >= m >= 1 "
@@ -257,7 +271,6 @@ class DistributionProblem:
                 received=J_arr.shape,
             )
         n_a, m = J_arr.shape
-        J_arr = as_matrix(J_arr, (n_a, m), "J_a")
         u_arr = as_vector(u, m, "u")
         lower_arr = _bound(lower, n_a, "lower", -np.inf)
         upper_arr = _bound(upper, n_a, "upper", np.inf)
@@ -285,7 +298,7 @@ class DistributionProblem:
                 )
             G_arr, g_arr = np.zeros((0, n_a)), np.zeros(0)
         else:
-            G_arr = np.asarray(G, dtype=float) if not isinstance(G, np.ndarray) else G
+            G_arr = as_real_array(G, "G", (1, 2))
             if G_arr.ndim == 1 and G_arr.shape == (n_a,):
                 G_arr = G_arr.reshape(1, n_a)
             if G_arr.ndim != 2 or G_arr.shape[1] != n_a:
@@ -295,10 +308,9 @@ class DistributionProblem:
                     expected=("p", n_a),
                     received=G_arr.shape,
                 )
-            G_arr = as_matrix(G_arr, G_arr.shape, "G")
             p = G_arr.shape[0]
             g_arr = np.zeros(p) if g is None else as_vector(g, p, "g")
-        svd = np.linalg.svd(J_arr, full_matrices=True) if svd is None else svd
+        svd = np.linalg.svd(J_arr, full_matrices=True) if svd is None else _check_svd(svd, n_a, m)
         _check_rank(svd[1], n_a, m)
         for arr in (J_arr, u_arr, lower_arr, upper_arr, W_arr, G_arr, g_arr):
             arr.flags.writeable = False
@@ -378,15 +390,17 @@ class DistributionProblem:
         """H = W + G^T G (n_a, n_a), symmetric positive definite."""
         if self.G.shape[0] == 0:
             return self.W
-        H = self.W + self.G.T @ self.G
-        return _frozen(0.5 * (H + H.T))
+        with np.errstate(all="ignore"):  # entries near 1e155 overflow: the methods check
+            H = self.W + self.G.T @ self.G
+            return _frozen(0.5 * (H + H.T))
 
     @cached_property
     def gradient(self) -> np.ndarray:
         """c = -G^T g (n_a,): the objective is 1/2 tau^T H tau + c^T tau + const."""
         if self.G.shape[0] == 0:
             return _frozen(np.zeros(self.n_a))
-        return _frozen(-(self.G.T @ self.g))
+        with np.errstate(all="ignore"):  # the methods check
+            return _frozen(-(self.G.T @ self.g))
 
     @cached_property
     def reduced_hessian(self) -> np.ndarray:
@@ -394,7 +408,8 @@ class DistributionProblem:
         N = self.null_space
         if self._plain:
             return _frozen(np.eye(self.r))
-        return _frozen(N.T @ self.hessian @ N)
+        with np.errstate(all="ignore"):  # the methods check
+            return _frozen(N.T @ self.hessian @ N)
 
     @cached_property
     def optimal_gamma(self) -> np.ndarray:
@@ -406,9 +421,15 @@ class DistributionProblem:
         r = self.r
         if r == 0 or self._plain:
             return _frozen(np.zeros(r))
-        rhs = self.null_space.T @ (self.hessian @ self.particular + self.gradient)
-        Hr = self.reduced_hessian
-        return _frozen(-rhs / Hr[0, 0] if r == 1 else -np.linalg.solve(Hr, rhs))
+        with np.errstate(all="ignore"):  # the methods check
+            rhs = self.null_space.T @ (self.hessian @ self.particular + self.gradient)
+            Hr = self.reduced_hessian
+            if r == 1:
+                return _frozen(-rhs / Hr[0, 0])
+            try:
+                return _frozen(-np.linalg.solve(Hr, rhs))
+            except np.linalg.LinAlgError:  # an overflowed (singular) curvature
+                return _frozen(np.full(r, np.nan))
 
     @cached_property
     def has_limits(self) -> bool:
@@ -420,9 +441,22 @@ class DistributionProblem:
         """max(1, |u|_inf, |tau_p|_inf): the torque scale that tolerances are relative to."""
         return max(1.0, float(np.abs(self.u).max()), float(np.abs(self.particular).max()))
 
+    def __repr__(self) -> str:
+        limits = (
+            f"lower={brief(self.lower)}, upper={brief(self.upper)}"
+            if self.has_limits
+            else "no limits"
+        )
+        weight = "W=I" if np.array_equal(self.W, np.eye(self.n_a)) else f"W={brief(self.W)}"
+        term = f", G {self.G.shape}" if self.G.shape[0] else ""
+        return (
+            f"DistributionProblem(n_a={self.n_a}, m={self.m}, r={self.r}, u={brief(self.u)}, "
+            f"{limits}, {weight}{term})"
+        )
+
     def objective(self, tau: np.ndarray) -> float:
-        """1/2 tau^T W tau + 1/2 |G tau - g|^2."""
-        tau = np.asarray(tau, dtype=float)
+        """1/2 tau^T W tau + 1/2 |G tau - g|^2 for torques tau (n_a,)."""
+        tau = as_vector(tau, self.n_a, "tau")
         value = 0.5 * float(tau @ self.W @ tau)
         if self.G.shape[0]:
             e = self.G @ tau - self.g
@@ -486,11 +520,40 @@ def _check_rank(sv: np.ndarray, n_a: int, m: int) -> None:
         )
 
 
+def _check_svd(svd: Any, n_a: int, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A given SVD of J_a checked: (U (n_a, n_a), S (m,), V^T (m, m)) (internal)."""
+    shapes = ((n_a, n_a), (m,), (m, m))
+    if not isinstance(svd, tuple) or len(svd) != 3:
+        raise InvalidInputError(
+            "redistribution: svd must be np.linalg.svd(J_a, full_matrices=True): (U, S, V^T)",
+            name="svd",
+            expected=shapes,
+            received=type(svd).__name__,
+        )
+    U, S, Vt = (as_real_array(a, "svd", len(shape)) for a, shape in zip(svd, shapes, strict=True))
+    if (U.shape, S.shape, Vt.shape) != shapes:
+        raise InvalidInputError(
+            f"redistribution: svd must have the shapes {shapes}, got "
+            f"{(U.shape, S.shape, Vt.shape)}",
+            name="svd",
+            expected=shapes,
+            received=(U.shape, S.shape, Vt.shape),
+        )
+    return U, S, Vt
+
+
+def _ndim(value: Any) -> int:
+    try:
+        return int(np.ndim(value))
+    except (TypeError, ValueError):  # ragged
+        return -1
+
+
 def _bound(value: Any, n_a: int, name: str, default: float) -> np.ndarray:
     if value is None:
         return np.full(n_a, default)
-    if np.ndim(value) == 0 and n_a > 1:
-        value = np.full(n_a, value, dtype=float)
+    if _ndim(value) == 0:  # a scalar limit for every actuator
+        value = np.full(n_a, as_scalar(value, name, allow_inf=True))
     arr = as_vector(value, n_a, name, allow_inf=True)
     wrong = -default  # a lower limit of +inf (or an upper of -inf) admits no torque
     if (arr == wrong).any():

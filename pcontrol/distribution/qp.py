@@ -6,8 +6,18 @@ solution and the fallback of :mod:`pcontrol.distribution`.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import importlib.metadata
+import io
+import math
+import numbers
+import os
+import re
+import sys
+import tempfile
 import warnings
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -15,8 +25,9 @@ import qpsolvers
 import scipy.sparse
 
 from ..errors import InvalidInputError, SolverError, SolverNotInstalledError
+from ..validation import as_flag, as_instance, as_mapping, as_scalar, as_text
 from .exact_bounded import exact_bounded_solution
-from .fallback import infeasible, least_motion_error
+from .fallback import finite_result, infeasible, least_motion_error
 from .problem import Distribution, DistributionProblem, DistributionStatus
 
 __all__ = ["QuadraticProgram"]
@@ -123,6 +134,119 @@ _FALLBACK_TOLERANCE = 1e-6
 _ACCEPTS_INFINITE_BOUNDS = frozenset({"osqp", "clarabel", "proxqp", "daqp", "quadprog"})
 
 
+def _flush_c_streams() -> None:
+    """Flush Python's and C's standard streams (C buffers printf when not on a terminal)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    with contextlib.suppress(OSError, AttributeError):  # no C library to ask
+        ctypes.CDLL(None).fflush(None)
+
+
+@contextlib.contextmanager
+def _silenced(output: list[str]) -> Iterator[None]:
+    """What C code prints on file descriptors 1 and 2 inside the block, appended to output.
+
+    OSQP prints why it refuses a setting ("max_iter must be positive"), through Python's
+    ``sys.stdout`` or from C: captured, it becomes the error's message instead of being left
+    on the terminal.
+    """
+    _flush_c_streams()
+    saved = [os.dup(1), os.dup(2)]
+    text = io.StringIO()
+    try:
+        with (
+            tempfile.TemporaryFile() as buffer,
+            contextlib.redirect_stdout(text),
+            contextlib.redirect_stderr(text),
+        ):
+            os.dup2(buffer.fileno(), 1)
+            os.dup2(buffer.fileno(), 2)
+            try:
+                yield
+            finally:
+                _flush_c_streams()
+                os.dup2(saved[0], 1)
+                os.dup2(saved[1], 2)
+                buffer.seek(0)
+                output.append(text.getvalue())
+                output.append(buffer.read().decode("utf-8", errors="replace"))
+    finally:
+        for fd in saved:
+            os.close(fd)
+
+
+# keywords of qpsolvers.solve_problem that pcontrol passes itself
+_RESERVED_SETTINGS = ("solver", "initvals")
+
+
+def known_settings(solver: str) -> tuple[str, ...] | None:
+    """The settings a QP solver accepts, read from the solver itself when it can say.
+
+    OSQP: its settings structure (and the keys its interface renames or handles); Clarabel:
+    its ``DefaultSettings``; ProxQP: the keywords of ``proxqp.dense.solve`` (and qpsolvers'
+    ``backend``); DAQP: the settings its documentation lists; quadprog: none. ``None`` for
+    another solver (its settings are checked by solving a test problem only).
+    """
+    try:
+        if solver == "osqp":
+            import osqp
+
+            fields = [k for k in osqp.OSQP().ext.OSQPSettings.__dict__ if not k.startswith("_")]
+            extra = ["rho", "solver_type", "cg_preconditioner", "polish", "warm_start"]
+            return tuple(sorted({*fields, *extra, "raise_error", "verbose"}))
+        if solver == "clarabel":
+            import clarabel
+
+            names = [k for k in dir(clarabel.DefaultSettings()) if not k.startswith("_")]
+            return tuple(sorted(set(names) - {"default"}))
+        if solver == "proxqp":
+            import proxsuite
+
+            head = proxsuite.proxqp.dense.solve.__doc__.split("\n", 1)[0]
+            names = re.findall(r"(\w+): ", head)
+            skip = {"H", "g", "A", "b", "C", "l", "u", "x", "y", "z"}
+            return tuple(sorted({n for n in names if n not in skip} | {"backend"}))
+        if solver == "daqp":
+            import daqp
+
+            doc = (daqp.solve.__doc__ or "").split("Available settings include:", 1)[-1]
+            names = re.findall(r"\* (\w+)\s*:", doc.split("See <", 1)[0])
+            return tuple(sorted(set(names))) or None
+        if solver == "quadprog":
+            return ()
+    except Exception:  # a solver version that does not say: the test problem decides
+        return None
+    return None
+
+
+def _check_settings(solver: str, settings: Any) -> dict[str, Any]:
+    """Settings as a dict of names to values: no reserved keys, no NaN or complex values."""
+    settings = dict(as_mapping(settings, "settings"))
+    reserved = [k for k in settings if k in _RESERVED_SETTINGS]
+    if reserved:
+        raise InvalidInputError(
+            f"QuadraticProgram settings: {', '.join(map(repr, reserved))} cannot be a setting "
+            "(pcontrol passes the solver and the warm start itself: use solver= and "
+            "warm_start=)",
+            name="settings",
+            expected="solver settings",
+            received=tuple(reserved),
+        )
+    for key, value in settings.items():
+        bad = isinstance(value, complex) or (
+            isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isnan(value)
+        )
+        if bad or value is None:
+            raise InvalidInputError(
+                f"QuadraticProgram settings: {key!r} = {value!r} is not a valid setting value "
+                "(a number, a boolean or a string)",
+                name="settings",
+                expected="a real number, a boolean or a string",
+                received={key: repr(value)},
+            )
+    return settings
+
+
 class QuadraticProgram:
     r"""The full redistribution QP through ``qpsolvers``.
 
@@ -158,11 +282,12 @@ class QuadraticProgram:
     Args:
         solver: A name in ``qpsolvers.available_solvers`` (default ``"osqp"``).
         settings: Solver settings (keyword arguments of ``qpsolvers.solve_problem``),
-            overriding the defaults.
-        warm_start: Pass the previous solution as ``initvals``.
-        tolerance: Acceptance tolerance (relative) of the equality residual and bound
-            violation; default per solver (osqp 1e-8; clarabel, proxqp 1e-9; daqp,
-            quadprog 1e-10; 1e-6 for the others).
+            overriding the defaults; ``None`` for the defaults. A setting the solver does
+            not take is refused, listing the ones it does (:func:`known_settings`).
+        warm_start: Pass the previous solution as ``initvals`` (True or False).
+        tolerance: Acceptance tolerance (relative), a finite number > 0, of the equality
+            residual and bound violation; default per solver (osqp 1e-8; clarabel, proxqp
+            1e-9; daqp, quadprog 1e-10; 1e-6 for the others).
 
     Attributes:
         solver: The solver's name.
@@ -174,10 +299,12 @@ class QuadraticProgram:
     Raises:
         SolverNotInstalledError: Unknown or uninstalled solver (carries ``solver``,
             ``installed`` and ``install``).
-        SolverError: The solver raised on a tiny test problem solved once here, e.g. for
-            a setting it does not know (carries ``solver``, ``status``, ``settings``):
-            without this check such a setting would make every call fall back.
-        InvalidInputError: Non-positive tolerance.
+        InvalidInputError: A solver name that is not a string, settings that are not a
+            mapping, a setting the solver refuses (unknown, or a value it does not take:
+            the error lists the valid settings), a non-positive or infinite tolerance.
+        SolverError: The solver raised on a tiny test problem solved once here with all
+            the settings, although each alone is accepted (carries ``solver``, ``status``,
+            ``settings``): without this check every call would fall back.
     """
 
     name = "qp"
@@ -189,6 +316,11 @@ class QuadraticProgram:
         warm_start: bool = True,
         tolerance: float | None = None,
     ) -> None:
+        solver = as_text(solver, "solver")
+        settings = {} if settings is None else _check_settings(solver, settings)
+        warm_start = as_flag(warm_start, "warm_start")
+        if tolerance is not None:
+            tolerance = as_scalar(tolerance, "tolerance", minimum=0.0, strict=True)
         installed = tuple(qpsolvers.available_solvers)
         if solver not in installed:
             install = _INSTALL.get(solver, "")
@@ -206,16 +338,9 @@ class QuadraticProgram:
                 install=install,
                 status="not installed",
             )
-        if tolerance is not None and not tolerance > 0:
-            raise InvalidInputError(
-                f"QuadraticProgram: tolerance must be > 0, got {tolerance}",
-                name="tolerance",
-                expected="> 0",
-                received=tolerance,
-            )
         self.solver = solver
-        self.settings = {**_DEFAULT_SETTINGS.get(solver, {}), **(settings or {})}
-        self.warm_start = bool(warm_start)
+        self.settings = {**_DEFAULT_SETTINGS.get(solver, {}), **settings}
+        self.warm_start = warm_start
         self.tolerance = (
             _DEFAULT_TOLERANCE.get(solver, _FALLBACK_TOLERANCE)
             if tolerance is None
@@ -225,25 +350,67 @@ class QuadraticProgram:
         self._dense = solver in qpsolvers.dense_solvers
         self._inf_ok = solver in _ACCEPTS_INFINITE_BOUNDS
         self._last: np.ndarray | None = None
-        self._probe()
+        self._probe(settings)
 
-    def _probe(self) -> None:
-        """Solve a tiny problem once, so that refused settings fail here, not every step."""
+    def _solve_probe(self, settings: Mapping[str, Any]) -> str | None:
+        """Solve a tiny problem with these settings; why the solver refused them, if it did.
+
+        The reason is the solver's exception, or what it printed (captured).
+        """
         probe = DistributionProblem.build(
             np.array([[1.0], [1.0]]), np.array([1.0]), np.array([-1.0, -np.inf]), 1.0
         )
+        printed: list[str] = []
         try:
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), _silenced(printed):
                 warnings.simplefilter("ignore")
-                qpsolvers.solve_problem(self.build(probe), solver=self.solver, **self.settings)
+                qpsolvers.solve_problem(self.build(probe), solver=self.solver, **settings)
         except Exception as exc:
-            raise SolverError(
-                f"QP solver {self.solver!r} refused a test problem with the settings "
-                f"{self.settings}: {type(exc).__name__}: {exc}",
+            said = " ".join(line.strip() for line in "".join(printed).splitlines()[:2])
+            first = (str(exc).strip().splitlines() or [""])[0]
+            return f"{type(exc).__name__}: {said or first}"[:200]
+        return None
+
+    def _probe(self, given: Mapping[str, Any]) -> None:
+        """Solve a tiny problem once, so that refused settings fail here, not every step.
+
+        When it fails, each setting the caller gave is tried alone (with the defaults) to
+        name the ones the solver refuses.
+        """
+        reason = self._solve_probe(self.settings)
+        if reason is None:
+            return
+        defaults = _DEFAULT_SETTINGS.get(self.solver, {})
+        refused = {}
+        for key, value in given.items():
+            alone = self._solve_probe({**defaults, key: value})
+            if alone is not None:
+                refused[key] = alone
+        if refused:
+            valid = known_settings(self.solver)
+            listing = (
+                f"valid settings of {self.solver}: {', '.join(valid)}"
+                if valid
+                else f"{self.solver} takes no settings"
+                if valid == ()
+                else f"see the documentation of {self.solver} for its settings"
+            )
+            key = next(iter(refused))
+            raise InvalidInputError(
+                f"QuadraticProgram settings: the QP solver {self.solver!r} refuses "
+                f"{', '.join(map(repr, refused))} ({refused[key]}); {listing}",
+                name="settings",
+                expected=valid,
+                received=tuple(refused),
                 solver=self.solver,
-                status=str(exc),
-                settings=dict(self.settings),
-            ) from exc
+            )
+        raise SolverError(
+            f"QP solver {self.solver!r} refused a test problem with the settings "
+            f"{self.settings}: {reason}",
+            solver=self.solver,
+            status=reason,
+            settings=dict(self.settings),
+        )
 
     def reset(self) -> None:
         """Forget the previous solution (no warm start at the next call)."""
@@ -275,7 +442,17 @@ class QuadraticProgram:
         return qpsolvers.Problem(P, q, G, h, A, b, lb, ub)
 
     def __call__(self, problem: DistributionProblem) -> Distribution:
-        """Solve the redistribution QP (see the class)."""
+        """Solve the redistribution QP (see the class).
+
+        Raises:
+            InvalidInputError: ``problem`` is not a :class:`~pcontrol.DistributionProblem`.
+        """
+        problem = as_instance(problem, DistributionProblem, "problem", "a DistributionProblem")
+        if not (np.isfinite(problem.hessian).all() and np.isfinite(problem.gradient).all()):
+            self.last_solution = None  # an objective that overflowed: no solver can help
+            result = self._fallback(problem)
+            self._last = result.tau_a.copy()
+            return result
         qp = self.build(problem)
         initvals = None
         if self.warm_start and self._last is not None and self._last.shape == (problem.n_a,):
@@ -315,19 +492,28 @@ class QuadraticProgram:
         return x
 
     def _fallback(self, problem: DistributionProblem) -> Distribution:
-        if problem.r <= 1:
-            result = exact_bounded_solution(
-                problem, self.name, self.solver, DistributionStatus.SOLVER_FAILED
-            )
-            return infeasible(problem, self.name, self.solver) if result is None else result
-        tau = least_motion_error(problem)
-        result = problem._result(tau, DistributionStatus.SOLVER_FAILED, self.name, self.solver)
+        """The bounded solution without a QP solver (finite: :func:`finite_result`)."""
+        with np.errstate(all="ignore"):  # overflow is caught by finite_result
+            if problem.r <= 1:
+                result = exact_bounded_solution(
+                    problem, self.name, self.solver, DistributionStatus.SOLVER_FAILED
+                )
+                if result is None:
+                    return infeasible(problem, self.name, self.solver)
+                return finite_result(problem, result)
+            try:
+                tau = least_motion_error(problem)
+            except (ValueError, np.linalg.LinAlgError):  # scipy refuses non-finite inputs
+                tau = np.full(problem.n_a, np.nan)
+            status = DistributionStatus.SOLVER_FAILED
+            result = problem._result(tau, status, self.name, self.solver)
         if result.motion_residual > self.tolerance * problem.scale:
-            return result._replace(status=DistributionStatus.INFEASIBLE)
-        return result
+            result = result._replace(status=DistributionStatus.INFEASIBLE)
+        return finite_result(problem, result)
 
     def __repr__(self) -> str:
+        solver = "" if type(self) is not QuadraticProgram else f"solver={self.solver!r}, "
         return (
-            f"QuadraticProgram(solver={self.solver!r}, warm_start={self.warm_start}, "
+            f"{type(self).__name__}({solver}warm_start={self.warm_start}, "
             f"tolerance={self.tolerance:g})"
         )

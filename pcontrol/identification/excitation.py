@@ -14,8 +14,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..trajectory import ReferenceSample
-from ..validation import as_vector
+from ..errors import InvalidInputError
+from ..trajectory import ReferenceSample, check_time
+from ..validation import (
+    as_integer,
+    as_real_array,
+    as_scalar,
+    as_vector,
+    brief,
+    check_magnitude,
+)
 
 __all__ = ["FourierTrajectory", "fourier_excitation"]
 
@@ -27,7 +35,11 @@ class FourierTrajectory:
         offset: c (m,) [rad or m].
         amplitudes: a (m, L) [rad or m], harmonic l + 1 in column l.
         phases: phi (m, L) [rad].
-        base_frequency: omega_f [rad/s].
+        base_frequency: omega_f [rad/s], > 0.
+
+    Raises:
+        InvalidInputError: Not finite real numbers, mismatched shapes, magnitudes above
+            1e6 (the highest harmonic's frequency included).
     """
 
     def __init__(
@@ -37,17 +49,26 @@ class FourierTrajectory:
         phases: np.ndarray,
         base_frequency: float,
     ) -> None:
-        self.offset = np.atleast_1d(np.asarray(offset, dtype=float))
+        self.offset = check_magnitude(as_real_array(offset, "offset", 1), "offset")
         self.size = self.offset.size
-        self.amplitudes = np.asarray(amplitudes, dtype=float).reshape(self.size, -1)
-        self.phases = np.asarray(phases, dtype=float).reshape(self.amplitudes.shape)
-        self.base_frequency = float(base_frequency)
+        self.amplitudes = _table(amplitudes, "amplitudes", self.size)
+        self.phases = _table(phases, "phases", self.size)
+        if self.phases.shape != self.amplitudes.shape:
+            raise InvalidInputError(
+                f"phases must have the shape of amplitudes {self.amplitudes.shape}, got "
+                f"{self.phases.shape}",
+                name="phases",
+                expected=self.amplitudes.shape,
+                received=self.phases.shape,
+            )
+        self.base_frequency = as_scalar(base_frequency, "base_frequency", minimum=0.0, strict=True)
         self.frequencies = self.base_frequency * np.arange(1, self.amplitudes.shape[1] + 1)
+        check_magnitude(self.frequencies, "base_frequency", unit="rad/s")
 
     def __call__(self, t: float) -> ReferenceSample:
         """The desired motion at time t [s]."""
         w = self.frequencies
-        arg = w * float(t) + self.phases
+        arg = w * check_time(t) + self.phases
         s, c = np.sin(arg), np.cos(arg)
         a = self.amplitudes
         return ReferenceSample(
@@ -55,6 +76,26 @@ class FourierTrajectory:
             (a * w * c).sum(axis=1),
             -(a * w**2 * s).sum(axis=1),
         )
+
+    def __repr__(self) -> str:
+        return (
+            f"FourierTrajectory(size={self.size}, harmonics={self.amplitudes.shape[1]}, "
+            f"base_frequency={self.base_frequency:g}, offset={brief(self.offset)})"
+        )
+
+
+def _table(value: object, name: str, rows: int) -> np.ndarray:
+    """A finite (rows, L) table, L >= 1, magnitudes <= 1e6 (internal)."""
+    arr = check_magnitude(as_real_array(value, name, (1, 2)), name)
+    arr = arr.reshape(rows, -1) if arr.ndim == 1 and arr.size % max(rows, 1) == 0 else arr
+    if arr.ndim != 2 or arr.shape[0] != rows or arr.shape[1] < 1:
+        raise InvalidInputError(
+            f"{name} must have shape ({rows}, L) with L >= 1 harmonics, got {arr.shape}",
+            name=name,
+            expected=(rows, "L"),
+            received=arr.shape,
+        )
+    return arr
 
 
 def fourier_excitation(
@@ -73,11 +114,20 @@ def fourier_excitation(
             the harmonics' amplitudes, a bound on the excursion).
         harmonics: L, the number of harmonics.
         base_frequency: omega_f [rad/s]; the period is 2 pi / omega_f.
-        seed: Seed of the random amplitudes and phases.
+        seed: Seed of the random amplitudes and phases (an integer >= 0).
+
+    Raises:
+        InvalidInputError: Malformed arguments (harmonics 1 .. 100, base_frequency > 0).
     """
-    offset = np.atleast_1d(np.asarray(offset, dtype=float))
+    offset = check_magnitude(as_real_array(offset, "offset", 1), "offset")
     m = offset.size
-    amplitude = as_vector(np.broadcast_to(amplitude, (m,)), m, "amplitude")
+    if isinstance(amplitude, (list, tuple, np.ndarray)):
+        amplitude = as_vector(amplitude, m, "amplitude")
+    else:
+        amplitude = np.full(m, as_scalar(amplitude, "amplitude"))
+    check_magnitude(amplitude, "amplitude")
+    harmonics = as_integer(harmonics, "harmonics", minimum=1, maximum=100)
+    seed = as_integer(seed, "seed", minimum=0, maximum=2**63 - 1)
     rng = np.random.default_rng(seed)
     raw = rng.uniform(0.2, 1.0, (m, harmonics)) / np.arange(1, harmonics + 1)
     raw *= (amplitude / raw.sum(axis=1))[:, None]

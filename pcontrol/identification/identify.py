@@ -32,6 +32,7 @@ import scipy.linalg
 from ..errors import InvalidInputError
 from ..model import Robot
 from ..model.parameters import parameter_scales, physical_consistency, require_physical
+from ..validation import as_choice, as_flag, as_instance, as_integer, as_scalar, as_text, as_vector
 from .physical_fit import PhysicalFit, physical_fit
 from .runs import METHODS, as_run, dynamic_rows, energy_rows
 
@@ -84,15 +85,38 @@ class IdentificationResult:
 
     def base_of(self, p: np.ndarray | Sequence[float]) -> np.ndarray:
         """The base parameters T p (r,) of a full parameter vector (n_p,)."""
-        return self.base_map @ np.asarray(p, dtype=float)
+        return self.base_map @ as_vector(p, self.base_map.shape[1], "p")
 
     def base_error(self, p_true: np.ndarray | Sequence[float]) -> float:
         r"""Relative error :math:`\lVert\hat\beta - Tp\rVert / \lVert Tp\rVert` against a truth."""
-        truth = self.base_of(p_true)
-        return float(np.linalg.norm(self.base_parameters - truth) / np.linalg.norm(truth))
+        truth = self.base_map @ as_vector(p_true, self.base_map.shape[1], "p_true")
+        norm = float(np.linalg.norm(truth))
+        if not norm > 0:
+            raise InvalidInputError(
+                "base_error: the truth's base parameters T p_true are zero",
+                name="p_true",
+                expected="T p_true != 0",
+                received=norm,
+            )
+        return float(np.linalg.norm(self.base_parameters - truth) / norm)
+
+    def __repr__(self) -> str:
+        fitted = "" if self.parameters is None else ", physical fit"
+        return (
+            f"IdentificationResult(method={self.method!r}, rank={self.rank}, "
+            f"condition_number={self.condition_number:.3g}, equations={self.n_equations}, "
+            f"residual_rms={self.residual_rms:.3g}{fitted})"
+        )
 
 
 def _runs(results: Any) -> list:
+    if results is None:
+        raise InvalidInputError(
+            "identify needs a run or a list of runs, got None",
+            name="results",
+            expected="SimulationResult(s) or mappings of arrays",
+            received=None,
+        )
     if isinstance(results, (list, tuple)):
         if not results:
             raise InvalidInputError(
@@ -142,16 +166,19 @@ def identify(
         The base parameters with their map and conditioning, and the physical fit.
 
     Raises:
-        InvalidInputError: Malformed runs, an unknown method, no excitation at all.
+        InvalidInputError: Malformed runs, an unknown method, no excitation at all, an
+            argument of the wrong type or out of range (window odd >= 5, interval >= 1,
+            rcond in (0, 1)).
         SolverNotInstalledError: ``physical=True`` without cvxpy.
     """
-    if method not in METHODS:
-        raise InvalidInputError(
-            f"unknown identification method {method!r}; valid: {', '.join(METHODS)}",
-            name="method",
-            expected=METHODS,
-            received=method,
-        )
+    robot = as_instance(robot, Robot, "robot", "a pcontrol.Robot")
+    method = as_choice(method, "method", METHODS)
+    window = as_integer(window, "window", minimum=5)
+    hold = as_flag(hold, "hold")
+    interval = as_integer(interval, "interval", minimum=1)
+    rcond = as_scalar(rcond, "rcond", minimum=0.0, strict=True, maximum=1.0)
+    physical = as_flag(physical, "physical")
+    solver = None if solver is None else as_text(solver, "solver")
     prior = robot.parameters if prior is None else require_physical(robot.model, prior, "prior")
     rows, rhs = [], []
     for item in _runs(results):

@@ -42,6 +42,7 @@ import scipy.signal
 
 from ..errors import InvalidInputError
 from ..model import Robot
+from ..validation import as_real_array
 
 __all__ = ["METHODS", "Run", "as_run", "dynamic_rows", "energy_rows"]
 
@@ -72,7 +73,12 @@ def _get(run: Any, name: str) -> Any:
 
 
 def as_run(run: Any, robot: Robot) -> Run:
-    """A run from a SimulationResult-like object or a mapping of arrays (checked)."""
+    """A run from a SimulationResult-like object or a mapping of arrays (checked).
+
+    Raises:
+        InvalidInputError: A missing array, arrays that are not finite real numbers, wrong
+            shapes, fewer than 3 samples or times not strictly increasing.
+    """
     arrays = {}
     for name in ("t", "q", "tau_a"):
         value = _get(run, name)
@@ -83,7 +89,7 @@ def as_run(run: Any, robot: Robot) -> Run:
                 expected=("t", "q", "tau_a", "theta_dot or v"),
                 received=type(run).__name__,
             )
-        arrays[name] = np.asarray(value, dtype=float)
+        arrays[name] = as_real_array(value, name, (1, 2))
     t, q, tau = arrays["t"], arrays["q"], arrays["tau_a"]
     n_s = t.size
     theta_dot = _get(run, "theta_dot")
@@ -96,7 +102,7 @@ def as_run(run: Any, robot: Robot) -> Run:
                 expected=("theta_dot", "v"),
                 received=None,
             )
-        v = np.asarray(v, dtype=float)
+        v = as_real_array(v, "v", (1, 2))
         if v.shape != (n_s, robot.n):
             raise InvalidInputError(
                 f"v must have shape ({n_s}, {robot.n}), got {v.shape}",
@@ -105,7 +111,7 @@ def as_run(run: Any, robot: Robot) -> Run:
                 received=v.shape,
             )
         theta_dot = v[:, robot.idx_i]
-    theta_dot = np.asarray(theta_dot, dtype=float)
+    theta_dot = as_real_array(theta_dot, "theta_dot", (1, 2))
     expected = {
         "t": (n_s,),
         "q": (n_s, robot.nq),

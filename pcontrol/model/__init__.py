@@ -16,6 +16,7 @@ pinocchio, numpy, scipy, lxml and pcontrol's foundation modules (:mod:`pcontrol.
 """
 
 from .assembly import AssemblyResult, CompatibilityResult
+from .closure_policy import ClosureCheck, ClosureTolerance, check_closure
 from .closures import ClosureKinematics, LoopClosure
 from .dynamics import (
     ForwardDynamics,
@@ -36,13 +37,16 @@ from .parameters import (
 )
 from .pose_trajectory import PoseSample, PoseTrajectory
 from .robot import Robot
+from .robot_description import RobotDescription
 from .singularity import Conditioning, SingularityThresholds
 from .state import State
 from .task_space import TaskSpace, TaskSpaceSample, TaskSpaceTrajectory
 
 __all__ = [
     "AssemblyResult",
+    "ClosureCheck",
     "ClosureKinematics",
+    "ClosureTolerance",
     "CompatibilityResult",
     "Conditioning",
     "ForwardDynamics",
@@ -53,11 +57,13 @@ __all__ = [
     "PoseSample",
     "PoseTrajectory",
     "Robot",
+    "RobotDescription",
     "SingularityThresholds",
     "State",
     "TaskSpace",
     "TaskSpaceSample",
     "TaskSpaceTrajectory",
+    "check_closure",
     "constraint_dynamics",
     "forward_dynamics",
     "link_parameters",

@@ -19,13 +19,20 @@ Imports: pinocchio, numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import AssemblyError, LoopClosureError, SingularConfigurationError
-from ..validation import as_vector
+from ..validation import (
+    MAX_MAGNITUDE,
+    as_instance,
+    as_integer,
+    as_scalar,
+    as_vector,
+    check_magnitude,
+)
 from .closures import ClosureKinematics
 
 if TYPE_CHECKING:
@@ -38,7 +45,9 @@ __all__ = [
     "assemble",
     "assemble_actuated",
     "close_loops",
+    "configuration",
     "solve_closure",
+    "tangent_velocity",
 ]
 
 
@@ -193,8 +202,43 @@ def close_loops(
     return q, a
 
 
+def configuration(robot: Robot, q: Any, name: str = "q") -> np.ndarray:
+    """A configuration (nq,) checked: real, finite, magnitudes <= 1e6 [rad or m].
+
+    Raises:
+        InvalidInputError: Otherwise, naming ``name``.
+    """
+    return check_magnitude(as_vector(q, robot.nq, name), name, unit="rad or m")
+
+
 def _guess(robot: Robot, guess: np.ndarray | Sequence[float] | None) -> np.ndarray:
-    return np.array(robot.home if guess is None else as_vector(guess, robot.nq, "guess"))
+    return np.array(robot.home if guess is None else configuration(robot, guess, "guess"))
+
+
+MAX_ITERATIONS = 10_000
+"""Most iterations an assembly may be given (``max_iterations``)."""
+
+
+def _settings(tolerance: Any, max_iterations: Any, max_step: Any = 0.5) -> tuple[float, int, float]:
+    """An iteration's settings checked (tolerance, max_iterations, max_step).
+
+    tolerance in (0, 1] [m or rad], max_iterations in 1 .. 10000, max_step in (0, 1e6]
+    [rad or m].
+    """
+    return (
+        as_scalar(tolerance, "tolerance", minimum=0.0, strict=True, maximum=1.0),
+        as_integer(max_iterations, "max_iterations", minimum=1, maximum=MAX_ITERATIONS),
+        as_scalar(max_step, "max_step", minimum=0.0, strict=True, maximum=MAX_MAGNITUDE),
+    )
+
+
+def tangent_velocity(robot: Robot, data: pin.Data, theta_dot: np.ndarray) -> np.ndarray:
+    """v (n,) with v[idx_i] = theta_dot and A v = 0, from data holding the joint Jacobians."""
+    a = robot.kinematics.jacobian(data)
+    v = np.zeros(robot.n)
+    v[robot.idx_i] = theta_dot
+    v[robot.idx_d] = -np.linalg.solve(a[:, robot.idx_d], a[:, robot.idx_i] @ theta_dot)
+    return v
 
 
 def assemble(
@@ -207,11 +251,28 @@ def assemble(
     max_step: float = 0.5,
     data: pin.Data | None = None,
 ) -> AssemblyResult:
-    """The dependent coordinates at given independent ones (see :meth:`Robot.assemble`)."""
-    theta = as_vector(independent, robot.m, "independent coordinates")
+    """The dependent coordinates at given independent ones (see :meth:`Robot.assemble`).
+
+    Every argument is checked (:meth:`Robot.assemble` says how).
+    """
+    theta = check_magnitude(as_vector(independent, robot.m, "independent"), "independent")
     q = _guess(robot, guess)
+    tolerance, max_iterations, max_step = _settings(tolerance, max_iterations, max_step)
+    data = robot.workspace if data is None else as_instance(data, pin.Data, "data")
+    return solve_dependent(robot, theta, q, tolerance, max_iterations, max_step, data)
+
+
+def solve_dependent(
+    robot: Robot,
+    theta: np.ndarray,
+    q: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+    max_step: float,
+    data: pin.Data,
+) -> AssemblyResult:
+    """:func:`assemble` without input checks (``q`` is overwritten at the independent ones)."""
     q[robot.qidx_i] = theta
-    data = robot.workspace if data is None else data
     try:
         q, err, it = solve_closure(
             robot.model,
@@ -252,7 +313,8 @@ def actuator_compatibility(
     max_iterations: int = 50,
 ) -> CompatibilityResult:
     """Least-squares fit of the passive coordinates (see :meth:`Robot.actuator_compatibility`)."""
-    theta_a = as_vector(actuated, robot.n_a, "actuated positions")
+    theta_a = check_magnitude(as_vector(actuated, robot.n_a, "actuated"), "actuated")
+    tolerance, max_iterations, _ = _settings(tolerance, max_iterations)
     q = _guess(robot, guess)
     q[robot.qidx_a] = theta_a
     actuated_set = set(robot.idx_a.tolist())

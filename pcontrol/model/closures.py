@@ -45,16 +45,17 @@ Imports: pinocchio, numpy, :mod:`pcontrol.errors`.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError, LoopClosureError, RobotDescriptionError, UnknownNameError
+from ..validation import as_instance, as_names, as_text
 
-__all__ = ["ROW_NAMES", "ClosureKinematics", "LoopClosure"]
+__all__ = ["ROW_NAMES", "ClosureKinematics", "LoopClosure", "as_closures"]
 
 ROW_NAMES: dict[str, tuple[str, ...]] = {
     "point": ("x", "y", "z"),
@@ -77,11 +78,16 @@ class LoopClosure:
         kind: ``"point"`` (3D point coincidence, a spherical or, in a plane, revolute
             joint) or ``"weld"`` (6D rigid attachment).
         rows: Selected residual rows, names from ``("x", "y", "z")`` for a point and
-            ``("x", "y", "z", "rx", "ry", "rz")`` for a weld (world axes). ``None``
-            selects automatically: rows that are zero at every one of several seeded
-            random configurations of the open tree are dropped (e.g. ``z`` for a loop
-            in the xy plane); the stacked remaining rows must have full row rank at the
-            home pose.
+            ``("x", "y", "z", "rx", "ry", "rz")`` for a weld (world axes), or one string of
+            them separated by spaces (``"x y"``). ``None`` selects automatically: rows
+            that are zero at every one of several seeded random configurations of the
+            open tree are dropped (e.g. ``z`` for a loop in the xy plane); the stacked
+            remaining rows must have full row rank at the home pose.
+
+    Raises:
+        InvalidInputError: A name or frame that is not a non-empty string, an unknown
+            ``kind`` (the error lists the valid ones), rows that are not names.
+        LoopClosureError: Rows that are not rows of that kind, repeated or none.
     """
 
     name: str
@@ -91,16 +97,19 @@ class LoopClosure:
     rows: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in ROW_NAMES:
-            raise LoopClosureError(
-                f"closure {self.name!r}: unknown closure type {self.kind!r}; "
-                f"valid types: {', '.join(ROW_NAMES)}",
+        for attribute in ("name", "frame1", "frame2"):
+            as_text(getattr(self, attribute), attribute)
+        if not isinstance(self.kind, str) or self.kind not in ROW_NAMES:
+            raise InvalidInputError(
+                f"closure {self.name!r}: unknown closure type {self.kind!r} (kind); "
+                f"valid types: {', '.join(map(repr, ROW_NAMES))}",
+                name="kind",
+                expected=tuple(ROW_NAMES),
+                received=repr(self.kind),
                 closure=self.name,
-                kind=self.kind,
-                valid=tuple(ROW_NAMES),
             )
         if self.rows is not None:
-            rows = tuple(self.rows)
+            rows = as_names(self.rows, "rows", minimum=0, unique=False, split=True)
             valid = ROW_NAMES[self.kind]
             bad = [r for r in rows if r not in valid]
             if bad or not rows or len(set(rows)) != len(rows):
@@ -112,6 +121,42 @@ class LoopClosure:
                     valid=valid,
                 )
             object.__setattr__(self, "rows", rows)
+
+
+def as_closures(value: Any, name: str = "closures") -> list[LoopClosure]:
+    """Loop closures given in code: :class:`LoopClosure` objects or mappings of their fields.
+
+    One closure (or one mapping) counts as a list of one.
+
+    Raises:
+        InvalidInputError: Not a non-empty sequence of closures (naming ``name``), or a
+            mapping that does not give a closure's fields.
+    """
+    if isinstance(value, (LoopClosure, Mapping)):
+        value = [value]
+    items = list(value) if isinstance(value, (list, tuple)) else None
+    if not items:
+        raise InvalidInputError(
+            f"{name} must be a non-empty list of pcontrol.LoopClosure, got "
+            f"{type(value).__name__} {value!r:.60}",
+            name=name,
+            expected="a list of LoopClosure",
+            received=type(value).__name__,
+        )
+    out = []
+    for item in items:
+        if isinstance(item, Mapping):
+            try:
+                item = LoopClosure(**item)
+            except TypeError as exc:
+                raise InvalidInputError(
+                    f"{name}: cannot build a LoopClosure from {dict(item)!r}: {exc}",
+                    name=name,
+                    expected="name, frame1, frame2, kind, rows",
+                    received=dict(item),
+                ) from None
+        out.append(as_instance(item, LoopClosure, name, "a list of pcontrol.LoopClosure"))
+    return out
 
 
 @dataclass(frozen=True)
@@ -139,12 +184,15 @@ class ClosureKinematics:
     """
 
     def __init__(self, model: pin.Model, closures: Sequence[LoopClosure], where: str) -> None:
-        if not closures:
+        model = as_instance(model, pin.Model, "model", "a pinocchio.Model")
+        where = as_text(where, "where")
+        if isinstance(closures, (list, tuple)) and not closures:
             raise RobotDescriptionError(
                 f"{where}: no loop closures; pcontrol is for closed chains "
                 "(an open tree needs no closure solver)",
                 where=where,
             )
+        closures = as_closures(closures)
         if len({c.name for c in closures}) != len(closures):
             raise RobotDescriptionError(f"{where}: closure names must be unique", where=where)
         self._model = model

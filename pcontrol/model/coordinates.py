@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import RobotDescriptionError, UnknownNameError
-from ..validation import as_vector
+from ..validation import as_names, as_scalar, as_text, as_vector, check_magnitude
 
 __all__ = [
     "choose_independent",
@@ -37,6 +37,7 @@ __all__ = [
     "one_dof_indices",
     "q_index",
     "resolve_configuration",
+    "resolve_independent",
     "v_index",
 ]
 
@@ -48,7 +49,9 @@ def joint_id(model: pin.Model, joint: str, where: str = "") -> int:
 
     Raises:
         UnknownNameError: No such joint (lists the valid ones, the universe excluded).
+        InvalidInputError: A name that is not a non-empty string.
     """
+    as_text(joint, "joint")
     if joint == "universe" or not model.existJointName(joint):
         raise UnknownNameError("joint", joint, list(model.names)[1:], where=where)
     return int(model.getJointId(joint))
@@ -83,7 +86,9 @@ def frame_id(model: pin.Model, frame: str, where: str = "") -> int:
 
     Raises:
         UnknownNameError: No such frame (lists the valid ones).
+        InvalidInputError: A name that is not a non-empty string.
     """
+    as_text(frame, "frame")
     if not model.existFrame(frame):
         raise UnknownNameError("frame", frame, [f.name for f in model.frames], where=where)
     return int(model.getFrameId(frame))
@@ -105,6 +110,55 @@ def one_dof_indices(model: pin.Model, joint: str, where: str) -> tuple[int, int]
             joint=joint,
         )
     return int(model.idx_vs[jid]), int(model.idx_qs[jid])
+
+
+def resolve_independent(
+    model: pin.Model,
+    a_home: np.ndarray,
+    independent: Sequence[str] | None,
+    idx_a: np.ndarray,
+    actuated: Sequence[str],
+    k: int,
+    singularity: Any,
+    where: str,
+) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray]:
+    """The independent coordinates of a robot: names, velocity and position indices, idx_d.
+
+    ``independent`` given (m one-DoF joint names) or ``None`` (:func:`choose_independent`),
+    checked to parametrise the loops at the home pose (cond(A_d) below
+    ``singularity.error``).
+
+    Raises:
+        InvalidInputError: Not a list of names.
+        RobotDescriptionError: Not m distinct one-DoF joints, or A_d singular at home.
+    """
+    n = model.nv
+    m = n - k
+    if independent is None:
+        independent = choose_independent(model, a_home, idx_a, actuated, m, singularity.warn)
+    names = as_names(independent, "independent_joints", minimum=0, unique=False)
+    if len(names) != m or len(set(names)) != m:
+        raise RobotDescriptionError(
+            f"{where}: {len(names)} independent coordinates given ({names}); the mechanism "
+            f"has m = n - k = {n} - {k} = {m} degrees of freedom and needs m distinct ones",
+            m=m,
+            received=names,
+        )
+    indices = [one_dof_indices(model, j, where) for j in names]
+    idx_i = np.array([v for v, _ in indices])
+    qidx_i = np.array([q for _, q in indices])
+    independent_set = set(idx_i.tolist())
+    idx_d = np.array([i for i in range(n) if i not in independent_set])
+    cond = float(np.linalg.cond(a_home[:, idx_d]))
+    if not np.isfinite(cond) or cond > singularity.error:
+        raise RobotDescriptionError(
+            f"{where}: the independent coordinates {names} do not parametrise the loops at "
+            f"the home pose (condition number of A_d {cond:.3g}); choose joints whose motion "
+            "is not fixed by the others",
+            independent=names,
+            condition=cond,
+        )
+    return names, idx_i, qidx_i, idx_d
 
 
 def choose_independent(
@@ -159,27 +213,25 @@ def resolve_configuration(model: pin.Model, value: Any, name: str, where: str) -
     """A configuration (nq,) from an array or a mapping of one-DoF joint names to positions.
 
     Joints not named in a mapping are at their neutral position; ``None`` is the neutral
-    configuration.
+    configuration. Positions are finite, of magnitude <= 1e6 [rad or m].
 
     Raises:
         UnknownNameError: A joint name that does not exist.
         RobotDescriptionError: A position for a multi-DoF joint in a mapping.
-        InvalidInputError: An array of the wrong shape or with non-finite values.
+        InvalidInputError: An array of the wrong shape, non-numeric or non-finite values.
     """
     if value is None:
         return pin.neutral(model)
     if isinstance(value, Mapping):
         q = pin.neutral(model)
         for jname, position in value.items():
-            if not model.existJointName(jname):
-                raise UnknownNameError("joint", jname, list(model.names)[1:], where=where)
-            jid = model.getJointId(jname)
+            jid = joint_id(model, jname, where)
             if model.nqs[jid] != 1:
                 raise RobotDescriptionError(
                     f"{where}: {name} position given for multi-DoF joint {jname!r}; give the "
                     "full (nq,) configuration instead",
                     joint=jname,
                 )
-            q[model.idx_qs[jid]] = float(position)
-        return q
-    return as_vector(value, model.nq, name)
+            q[model.idx_qs[jid]] = as_scalar(position, f"{name}[{jname!r}]")
+        return check_magnitude(q, name, unit="rad or m")
+    return check_magnitude(as_vector(value, model.nq, name), name, unit="rad or m")

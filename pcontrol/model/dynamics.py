@@ -17,16 +17,26 @@ Baumgarte-stabilised plant.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from ..validation import as_vector
+from ..errors import InvalidInputError
+from ..validation import (
+    as_instance,
+    as_integer,
+    as_scalar,
+    as_vector,
+    brief,
+    check_magnitude,
+    check_options,
+)
+from .robot_description import RobotDescription
+from .state import State
 
 if TYPE_CHECKING:
     from .robot import Robot
-    from .state import State
 
 __all__ = ["ForwardDynamics", "constraint_dynamics", "forward_dynamics"]
 
@@ -48,23 +58,39 @@ class ForwardDynamics(NamedTuple):
     constraint_force: np.ndarray
 
 
+def _check_finite(values: dict[str, np.ndarray], where: str, inputs: str) -> None:
+    """Raise unless every output is finite (naming what the caller gave)."""
+    bad = [name for name, value in values.items() if not np.isfinite(value).all()]
+    if bad:
+        raise InvalidInputError(
+            f"{where}: {', '.join(bad)} not finite: {inputs} too large for this model "
+            "(the arithmetic overflows)",
+            name=inputs.split()[0].rstrip(","),
+            expected="inputs whose dynamics are finite",
+            received={name: brief(values[name]) for name in bad},
+        )
+
+
 def forward_dynamics(
     state: State, tau_a: np.ndarray | None = None, *, tau: np.ndarray | None = None
 ) -> ForwardDynamics:
     r"""Closed-chain forward dynamics at a state, for actuator or joint torques.
 
     Args:
-        state: The state (q, v) (v tangent to the manifold).
+        state: The state (q, v) (v tangent to the manifold), a :class:`~pcontrol.State`.
         tau_a: Actuator torques (n_a,) [N m or N]; ``tau = S tau_a``.
         tau: Alternatively, torques on every joint (n,) (e.g. passive friction).
 
     Returns:
-        Accelerations and the constraint force.
+        Accelerations and the constraint force, all finite.
+
+    Raises:
+        InvalidInputError: Not a state, not exactly one of tau_a and tau, malformed torques,
+            or torques so large that the accelerations overflow.
     """
+    state = as_instance(state, State, "state", "a pcontrol.State")
     robot = state.robot
     if (tau_a is None) == (tau is None):
-        from ..errors import InvalidInputError
-
         raise InvalidInputError(
             "give exactly one of tau_a (actuators) or tau (all joints)",
             name="tau",
@@ -78,7 +104,9 @@ def forward_dynamics(
     q_ddot = J @ theta_ddot + J_dot_qd
     residual = state.M @ q_ddot + state.nonlinear_effects - tau  # = A^T lambda
     lam = state.force_map @ residual
-    return ForwardDynamics(theta_ddot, q_ddot, lam, state.A.T @ lam)
+    out = ForwardDynamics(theta_ddot, q_ddot, lam, state.A.T @ lam)
+    _check_finite(out._asdict(), f"{robot.name}: forward dynamics", "tau_a, tau")
+    return out
 
 
 class PinocchioDynamics(NamedTuple):
@@ -112,12 +140,15 @@ class PinocchioConstraintSolver:
 
     Args:
         robot: The robot.
-        mu: Proximal regularisation (> 0: the planar closures' zero rows make the
-            unregularised problem singular; 1e-9 matches an exact solve to ~1e-13).
-        accuracy: Proximal accuracy.
-        max_iterations: Proximal iterations.
-        baumgarte: ``(Kp, Kd)`` Baumgarte gains [1/s^2, 1/s] on the closure position and
-            velocity errors, for simulation without projection; default none.
+        mu: Proximal regularisation, in (0, 1] (> 0: the planar closures' zero rows make
+            the unregularised problem singular; 1e-9 matches an exact solve to ~1e-13).
+        accuracy: Proximal accuracy, > 0.
+        max_iterations: Proximal iterations, >= 1.
+        baumgarte: ``(Kp, Kd)`` Baumgarte gains >= 0 [1/s^2, 1/s] on the closure position
+            and velocity errors, for simulation without projection; default (None) none.
+
+    Raises:
+        InvalidInputError: Not a robot, or a setting out of its range.
     """
 
     def __init__(
@@ -129,6 +160,20 @@ class PinocchioConstraintSolver:
         max_iterations: int = 20,
         baumgarte: tuple[float, float] | None = None,
     ) -> None:
+        robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
+        mu = as_scalar(mu, "mu", minimum=0.0, strict=True, maximum=1.0)
+        accuracy = as_scalar(accuracy, "accuracy", minimum=0.0, strict=True)
+        max_iterations = as_integer(max_iterations, "max_iterations", minimum=1)
+        if baumgarte is not None:
+            baumgarte = as_vector(baumgarte, 2, "baumgarte")
+            check_magnitude(baumgarte, "baumgarte", unit="1/s^2, 1/s")
+            if (baumgarte < 0).any():
+                raise InvalidInputError(
+                    f"baumgarte gains (Kp, Kd) must be >= 0, got {baumgarte}",
+                    name="baumgarte",
+                    expected=">= 0",
+                    received=baumgarte,
+                )
         self.robot = robot
         self.data = robot.model.createData()
         self.models = pin.StdVec_RigidConstraintModel()
@@ -154,15 +199,22 @@ class PinocchioConstraintSolver:
         self._rows = np.array(rows)
 
     def __call__(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> PinocchioDynamics:
-        """Constrained forward dynamics at (q, v) for joint torques tau (n,)."""
+        """Constrained forward dynamics at (q, v) for joint torques tau (n,).
+
+        Raises:
+            InvalidInputError: Malformed q, v (magnitudes <= 1e6) or tau, or outputs that
+                overflow.
+        """
         robot = self.robot
-        q = as_vector(q, robot.nq, "q")
-        v = as_vector(v, robot.n, "v")
+        q = check_magnitude(as_vector(q, robot.nq, "q"), "q", unit="rad or m")
+        v = check_magnitude(as_vector(v, robot.n, "v"), "v", unit="rad/s or m/s")
         tau = as_vector(tau, robot.n, "tau")
         a, lam = self.solve(q, v, tau)
         raw = np.array(self.data.lambda_c)
         f = np.array(pin.rnea(robot.model, self.data, q, v, a)) - tau
-        return PinocchioDynamics(a, lam, f, raw)
+        out = PinocchioDynamics(np.array(a), np.array(lam), f, raw)
+        _check_finite(out._asdict(), f"{robot.name}: pin.constraintDynamics", "tau")
+        return out
 
     def solve(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q_ddot (n,), pcontrol's multipliers (k,)), without checks.
@@ -175,8 +227,21 @@ class PinocchioConstraintSolver:
         return a, -self.data.lambda_c[self._rows]
 
 
+_SOLVER_SETTINGS = ("mu", "accuracy", "max_iterations", "baumgarte")
+
+
 def constraint_dynamics(
-    robot: Robot, q: np.ndarray, v: np.ndarray, tau: np.ndarray, **settings
+    robot: Robot, q: np.ndarray, v: np.ndarray, tau: np.ndarray, **settings: Any
 ) -> PinocchioDynamics:
-    """One call of ``pin.constraintDynamics`` (see :class:`PinocchioConstraintSolver`)."""
+    """One call of ``pin.constraintDynamics`` (see :class:`PinocchioConstraintSolver`).
+
+    Args:
+        robot: The robot.
+        q: Configuration (nq,).
+        v: Joint velocities (n,).
+        tau: Joint torques (n,).
+        **settings: ``mu``, ``accuracy``, ``max_iterations``, ``baumgarte`` (as
+            :class:`PinocchioConstraintSolver`'s); any other is refused, listing these.
+    """
+    check_options(settings, _SOLVER_SETTINGS, "constraint_dynamics")
     return PinocchioConstraintSolver(robot, **settings)(q, v, tau)

@@ -119,6 +119,13 @@ def include_roots(roots: Iterable[str | os.PathLike[str]] | None) -> tuple[Path,
         return ()
     if isinstance(roots, (str, os.PathLike)):
         roots = [roots]
+    if not isinstance(roots, (list, tuple, set, frozenset)):
+        raise InvalidInputError(
+            f"include_roots must be a folder or a list of folders, got {type(roots).__name__}",
+            name="include_roots",
+            expected="existing folders",
+            received=type(roots).__name__,
+        )
     out = []
     for root in roots:
         try:

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,16 +34,26 @@ from ..errors import (
     RobotDescriptionError,
     UnknownNameError,
 )
-from .closures import LoopClosure
+from ..validation import (
+    as_choice,
+    as_flag,
+    as_names,
+    as_text,
+    as_vector,
+    check_magnitude,
+    check_options,
+)
+from .closures import LoopClosure, as_closures
 from .default_home import assembly_mode_text, default_home
 from .includes import include_roots as resolve_roots
 from .mjcf import read_mjcf
-from .robot import Robot
+from .robot import ROBOT_OPTIONS, Robot
 from .urdf import read_urdf
 from .xmltools import check_file
 
 __all__ = [
     "FORMATS",
+    "LOAD_OPTIONS",
     "MJCF_SUFFIXES",
     "URDF_SUFFIXES",
     "check_format",
@@ -55,17 +65,25 @@ FORMATS = ("urdf", "mjcf")
 """Description formats pcontrol reads."""
 URDF_SUFFIXES = (".urdf",)
 MJCF_SUFFIXES = (".xml", ".mjcf")
+LOAD_OPTIONS = (
+    "format",
+    "variant",
+    "gravity",
+    "torque_limits",
+    "independent",
+    "closures",
+    "actuated",
+    "include_roots",
+    "allow_nonphysical",
+    *(o for o in ROBOT_OPTIONS if o not in ("gravity", "torque_limits")),
+)
+"""Every keyword option of :func:`pcontrol.load_robot` (its own and :class:`Robot`'s)."""
 
 
 def check_format(fmt: str | None) -> None:
     """Raise unless ``fmt`` is None or one of :data:`FORMATS`."""
-    if fmt is not None and fmt not in FORMATS:
-        raise InvalidInputError(
-            f"unknown robot description format {fmt!r}; valid: 'urdf', 'mjcf'",
-            name="format",
-            expected=FORMATS,
-            received=fmt,
-        )
+    if fmt is not None:
+        as_choice(fmt, "format", FORMATS)
 
 
 def description_format(path: Path, fmt: str | None = None) -> str:
@@ -86,62 +104,6 @@ def description_format(path: Path, fmt: str | None = None) -> str:
         f"cannot tell the format of {path} from its suffix; pass format='urdf' or format='mjcf'",
         path=str(path),
     )
-
-
-def _closures(value: Any) -> list[LoopClosure]:
-    """Closures given in code: LoopClosure objects or mappings of their fields (internal)."""
-    if isinstance(value, (LoopClosure, Mapping)):
-        value = [value]
-    out = []
-    try:
-        items = list(value)
-    except TypeError:
-        items = None
-    if not items:
-        raise InvalidInputError(
-            f"closures must be a non-empty list of pcontrol.LoopClosure, got {value!r}",
-            name="closures",
-            expected="a list of LoopClosure",
-            received=type(value).__name__,
-        )
-    for item in items:
-        if isinstance(item, Mapping):
-            try:
-                item = LoopClosure(**item)
-            except TypeError as exc:
-                raise InvalidInputError(
-                    f"closures: cannot build a LoopClosure from {dict(item)!r}: {exc}",
-                    name="closures",
-                    expected="name, frame1, frame2, kind, rows",
-                    received=dict(item),
-                ) from None
-        if not isinstance(item, LoopClosure):
-            raise InvalidInputError(
-                f"closures must hold pcontrol.LoopClosure objects, got {type(item).__name__}",
-                name="closures",
-                expected="LoopClosure",
-                received=type(item).__name__,
-            )
-        out.append(item)
-    return out
-
-
-def _names(value: Any, name: str) -> tuple[str, ...]:
-    """Joint names given in code (internal)."""
-    if isinstance(value, str):
-        value = value.split()
-    try:
-        names = tuple(value)
-    except TypeError:
-        names = None
-    if not names or not all(isinstance(n, str) for n in names):
-        raise InvalidInputError(
-            f"{name} must be a non-empty list of joint names, got {value!r}",
-            name=name,
-            expected="joint names",
-            received=value,
-        )
-    return names
 
 
 def read_robot(
@@ -165,8 +127,16 @@ def read_robot(
             non-physical inertials (with path and line).
         UnknownNameError: Unknown variant, joint or frame (lists the valid).
         LoopClosureError: Loops that cannot be closed.
-        InvalidInputError: Malformed arguments.
+        InvalidInputError: Malformed arguments, an unknown option (listing
+            :data:`LOAD_OPTIONS`).
     """
+    check_options(robot_options, LOAD_OPTIONS, "load_robot")
+    variant = None if variant is None else as_text(variant, "variant")
+    if gravity is not None:
+        gravity = check_magnitude(as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2")
+    if independent is not None:
+        independent = as_names(independent, "independent", split=True)
+    allow_nonphysical = as_flag(allow_nonphysical, "allow_nonphysical")
     try:
         path = Path(path)
     except TypeError:
@@ -210,8 +180,8 @@ def read_robot(
                 expected="both closures and actuated",
                 received=None,
             )
-        spec["closures"] = _closures(closures)
-        spec["actuated_joints"] = _names(actuated, "actuated")
+        spec["closures"] = as_closures(closures)
+        spec["actuated_joints"] = as_names(actuated, "actuated", split=True)
         spec.pop("torque_limits", None)  # the model's efforts unless given
     variants = spec.pop("variant_table")
     from_file = {key for key in ("gravity", "torque_limits", "home", "reference") if key in spec}
@@ -230,7 +200,7 @@ def read_robot(
         spec["torque_limits"] = torque_limits
         from_file.discard("torque_limits")
     if independent is not None:
-        spec["independent_joints"] = _names(independent, "independent")
+        spec["independent_joints"] = independent
     for key in robot_options:
         from_file.discard(key)
     spec.update(robot_options)
@@ -244,14 +214,6 @@ def read_robot(
         spec["home"] = chosen.q
     try:
         robot = Robot(model, loops, actuated_joints, **spec)
-    except TypeError as exc:  # an unknown option
-        raise InvalidInputError(
-            f"load_robot: {exc}; valid robot options: independent_joints, torque_limits, "
-            "armature, home, gravity, name, singularity, source, variants, reference",
-            name="robot_options",
-            expected="options of pcontrol.Robot",
-            received=sorted(robot_options),
-        ) from None
     except PControlError as exc:
         raise _located(exc, path, lines, from_file) from None
     if not allow_nonphysical:

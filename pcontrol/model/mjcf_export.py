@@ -49,13 +49,23 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, OutputError
+from ..validation import (
+    as_choice,
+    as_flag,
+    as_instance,
+    as_scalar,
+    as_vector,
+    check_magnitude,
+    check_options,
+)
+from .robot_description import RobotDescription
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -195,23 +205,21 @@ def mjcf_string(
         solver_tolerance: MuJoCo's solver ``tolerance``.
 
     Raises:
-        InvalidInputError: An unsupported joint type, a bad time step or integrator.
+        InvalidInputError: Not a robot, an unsupported joint type, a time step that is not
+            in (0, 1] s, an unknown integrator (listing the valid ones), a solref that is not
+            two numbers, a solimp that is not five, a solver tolerance that is not > 0.
     """
-    if not (np.isfinite(timestep) and timestep > 0):
-        raise InvalidInputError(
-            f"timestep must be > 0 [s], got {timestep}",
-            name="timestep",
-            expected="> 0",
-            received=timestep,
-        )
-    if integrator not in INTEGRATORS:
-        raise InvalidInputError(
-            f"unknown MuJoCo integrator {integrator!r}; valid: {', '.join(INTEGRATORS)}",
-            name="integrator",
-            expected=INTEGRATORS,
-            received=integrator,
-        )
-    solref = (2.0 * timestep, 1.0) if solref is None else tuple(solref)
+    robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
+    timestep = as_scalar(timestep, "timestep", minimum=0.0, strict=True, maximum=1.0)
+    as_choice(integrator, "integrator", INTEGRATORS)
+    solref = (
+        (2.0 * timestep, 1.0)
+        if solref is None
+        else tuple(check_magnitude(as_vector(solref, 2, "solref"), "solref"))
+    )
+    solimp = tuple(as_vector(solimp, 5, "solimp"))
+    joint_limits = as_flag(joint_limits, "joint_limits")
+    solver_tolerance = as_scalar(solver_tolerance, "solver_tolerance", minimum=0.0, strict=True)
     model = robot.model
     joints = mjcf_joints(robot)
     bodies = _body_names(model)
@@ -345,8 +353,40 @@ def _closures(
             etree.SubElement(equality, "weld", **common, anchor=_nums(f2.placement.translation))
 
 
-def write_mjcf(robot: Robot, path: str | os.PathLike[str], **options) -> Path:
-    """Write :func:`mjcf_string` to a file; returns its path (options as there)."""
-    path = Path(path)
-    path.write_text(mjcf_string(robot, **options))
+_OPTIONS = ("timestep", "integrator", "solref", "solimp", "joint_limits", "solver_tolerance")
+
+
+def write_mjcf(robot: Robot, path: str | os.PathLike[str], **options: Any) -> Path:
+    """Write :func:`mjcf_string` to a file; returns its path.
+
+    Args:
+        robot: The robot.
+        path: The file to write (replaced if it exists).
+        **options: :func:`mjcf_string`'s (``timestep``, ``integrator``, ``solref``,
+            ``solimp``, ``joint_limits``, ``solver_tolerance``); any other is refused,
+            listing these.
+
+    Raises:
+        InvalidInputError: A path that is not a string or a path, bad options.
+        OutputError: The file cannot be written (the system's reason).
+    """
+    check_options(options, _OPTIONS, "write_mjcf")
+    try:
+        path = Path(os.fspath(path))
+    except TypeError:
+        raise InvalidInputError(
+            f"path must be a string or a path, got {type(path).__name__}",
+            name="path",
+            expected="str or os.PathLike",
+            received=type(path).__name__,
+        ) from None
+    text = mjcf_string(robot, **options)
+    try:
+        path.write_text(text)
+    except OSError as exc:
+        raise OutputError(
+            f"cannot write {path}: {exc.strerror or exc}",
+            path=str(path),
+            reason=exc.strerror or str(exc),
+        ) from None
     return path

@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
+from ..validation import as_flag, as_instance, as_integer, as_scalar, as_vector
 from .inertia import check_bodies
 
 __all__ = [
@@ -79,12 +80,14 @@ def n_parameters(model: pin.Model) -> int:
 
 def model_parameters(model: pin.Model) -> np.ndarray:
     """The dynamic parameter vector p (n_p,) of a model (layout in the module docstring)."""
+    model = _model(model)
     body = [model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)]
     return np.concatenate([*body, np.asarray(model.armature, dtype=float)])
 
 
 def parameter_names(model: pin.Model) -> tuple[str, ...]:
     """Names of the entries of p, e.g. ``"distal1.m"`` or ``"theta1.armature"``."""
+    model = _model(model)
     names = [f"{b}.{p}" for b in _body_names(model) for p in _NAMES_10]
     for j in range(1, model.njoints):
         suffix = [""] if model.nvs[j] == 1 else [f"[{i}]" for i in range(model.nvs[j])]
@@ -92,23 +95,21 @@ def parameter_names(model: pin.Model) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _check_length(model: pin.Model, p: np.ndarray | Sequence[float]) -> np.ndarray:
-    p = np.asarray(p, dtype=float)
-    if p.shape != (n_parameters(model),):
-        raise InvalidInputError(
-            f"parameter vector must have shape ({n_parameters(model)},) (10 per body and one "
-            f"armature per joint velocity), got {p.shape}",
-            name="p",
-            expected=(n_parameters(model),),
-            received=p.shape,
-        )
-    if not np.all(np.isfinite(p)):
-        raise InvalidInputError("parameter vector contains NaN or inf", name="p", received=p)
-    return p
+def _model(model: pin.Model) -> pin.Model:
+    return as_instance(model, pin.Model, "model", "a pinocchio.Model")
+
+
+def _check_length(model: pin.Model, p: np.ndarray | Sequence[float], name: str = "p") -> np.ndarray:
+    """p as (n_p,) finite real numbers (10 per body, one armature per joint velocity)."""
+    return as_vector(p, n_parameters(_model(model)), name)
 
 
 def set_model_parameters(model: pin.Model, p: np.ndarray | Sequence[float]) -> None:
     """Write p into a model's inertias and armature (in place; copy the model first).
+
+    Args:
+        model: The model.
+        p: Parameters (n_p,).
 
     Raises:
         InvalidInputError: Wrong length, non-finite values, or physically inconsistent
@@ -138,8 +139,12 @@ def _inertia(seg: np.ndarray) -> pin.Inertia:
 def link_parameters(
     model: pin.Model, p: np.ndarray | Sequence[float] | None = None
 ) -> list[LinkParameters]:
-    """Per-body physical parameters from p (default: the model's own)."""
-    p = model_parameters(model) if p is None else _check_length(model, p)
+    """Per-body physical parameters from p (default: the model's own).
+
+    Raises:
+        InvalidInputError: Not a model, or p not (n_p,) finite real numbers.
+    """
+    p = model_parameters(_model(model)) if p is None else _check_length(model, p)
     out = []
     for j, name in enumerate(_body_names(model), start=1):
         inertia = _inertia(p[10 * (j - 1) : 10 * j])
@@ -154,22 +159,48 @@ def link_parameters(
 def parameters_from_links(
     model: pin.Model, links: Sequence[LinkParameters], armature: np.ndarray | None = None
 ) -> np.ndarray:
-    """The vector p from per-body physical parameters (and armature, default the model's)."""
-    if len(links) != model.njoints - 1:
+    """The vector p from per-body physical parameters (and armature, default the model's).
+
+    Args:
+        model: The model giving the layout.
+        links: One :class:`LinkParameters` per body (n_bodies,).
+        armature: Armatures (n,) [kg m^2 or kg]; default the model's.
+
+    Raises:
+        InvalidInputError: Not a model, not one LinkParameters per body, or malformed
+            numbers.
+    """
+    model = _model(model)
+    if not isinstance(links, (list, tuple)) or len(links) != model.njoints - 1:
         raise InvalidInputError(
-            f"need {model.njoints - 1} link parameter sets, got {len(links)}",
+            f"links: need a list of {model.njoints - 1} LinkParameters (one per body), got "
+            f"{len(links) if isinstance(links, (list, tuple)) else type(links).__name__}",
             name="links",
             expected=model.njoints - 1,
-            received=len(links),
+            received=len(links) if isinstance(links, (list, tuple)) else type(links).__name__,
         )
-    body = [
-        pin.Inertia(
-            float(lp.mass), np.asarray(lp.com, float), np.asarray(lp.inertia, float)
-        ).toDynamicParameters()
-        for lp in links
-    ]
-    arm = np.asarray(model.armature, float) if armature is None else np.asarray(armature, float)
+    body = []
+    for i, lp in enumerate(links):
+        lp = as_instance(lp, LinkParameters, f"links[{i}]")
+        inertia = pin.Inertia(
+            as_scalar(lp.mass, f"links[{i}].mass"),
+            as_vector(lp.com, 3, f"links[{i}].com"),
+            as_matrix_3(lp.inertia, f"links[{i}].inertia"),
+        )
+        body.append(inertia.toDynamicParameters())
+    arm = (
+        np.asarray(model.armature, float)
+        if armature is None
+        else as_vector(armature, model.nv, "armature")
+    )
     return np.concatenate([*body, arm])
+
+
+def as_matrix_3(value: object, name: str) -> np.ndarray:
+    """A finite real (3, 3) matrix (internal)."""
+    from ..validation import as_matrix
+
+    return as_matrix(value, (3, 3), name)
 
 
 def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-12) -> list[str]:
@@ -191,8 +222,13 @@ def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-
     Returns:
         One readable message per non-physical body (naming it and saying why) and one
         for negative armatures; empty when p is physical.
+
+    Raises:
+        InvalidInputError: Not a model, p not (n_p,) finite real numbers, or a tolerance
+            that is not a number >= 0.
     """
     p = _check_length(model, p)
+    tolerance = as_scalar(tolerance, "tolerance", minimum=0.0)
     names = _body_names(model)
     nb = len(names)
     check = check_bodies(p[: 10 * nb].reshape(nb, 10), tolerance)
@@ -220,7 +256,7 @@ def require_physical(model: pin.Model, p: np.ndarray, name: str = "p") -> np.nda
     Returns:
         p as a float array (n_p,).
     """
-    p = _check_length(model, p)
+    p = _check_length(model, p, name)
     bad = physical_consistency(model, p)
     if bad:
         raise InvalidInputError(
@@ -252,17 +288,22 @@ def perturb_parameters(
         model: The model that gives the layout of p.
         p: Parameters to perturb (default: the model's own).
         relative_error: Size of the error (0.1 for 10 %); must be in [0, 1).
-        seed: Seed of the random factors; ``None`` for the deterministic +relative_error.
+        seed: Seed of the random factors, an integer >= 0; ``None`` for the deterministic
+            +relative_error.
         armature: Whether the armatures are perturbed too.
 
     Returns:
         The perturbed vector (n_p,), physical (each factor is in (0, 2)).
 
     Raises:
-        InvalidInputError: ``p`` not physical (:func:`physical_consistency`), or a
-            ``relative_error`` outside [0, 1).
+        InvalidInputError: Not a model, ``p`` malformed or not physical
+            (:func:`physical_consistency`), a ``relative_error`` outside [0, 1), a seed that
+            is not an integer >= 0.
     """
-    p = model_parameters(model) if p is None else require_physical(model, p)
+    p = model_parameters(_model(model)) if p is None else require_physical(model, p)
+    relative_error = as_scalar(relative_error, "relative_error")
+    seed = None if seed is None else as_integer(seed, "seed", minimum=0, maximum=2**63 - 1)
+    armature = as_flag(armature, "armature")
     if not 0.0 <= relative_error < 1.0:
         raise InvalidInputError(
             f"relative_error must be in [0, 1), got {relative_error}",
@@ -301,8 +342,21 @@ def parameter_scales(
 
     Returns:
         Scales (n_p,), all > 0 for a model with at least one nonzero parameter per group.
+
+    Raises:
+        InvalidInputError: Not a model, p not (n_p,) finite real numbers (magnitudes whose
+            squares are finite), a floor that is not a number >= 0.
     """
-    p = model_parameters(model) if p is None else _check_length(model, p)
+    p = model_parameters(_model(model)) if p is None else _check_length(model, p)
+    floor = as_scalar(floor, "floor", minimum=0.0)
+    if np.abs(p).max(initial=0.0) > 1e150:
+        raise InvalidInputError(
+            f"parameter_scales: p has entries of magnitude {np.abs(p).max():.3g} whose squares "
+            "overflow (at most 1e150)",
+            name="p",
+            expected="|p| <= 1e150",
+            received=float(np.abs(p).max()),
+        )
     nb = model.njoints - 1
     groups = [
         np.array([10 * b for b in range(nb)], dtype=int),

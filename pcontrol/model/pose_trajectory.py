@@ -40,8 +40,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
-from ..trajectory import SampledTrajectory, Sinusoid, Trajectory
-from ..validation import as_vector
+from ..trajectory import SampledTrajectory, Sinusoid, Trajectory, check_time
+from ..validation import as_vector, brief, check_magnitude
 
 __all__ = [
     "PoseSample",
@@ -100,6 +100,7 @@ def as_se3(value: Any, name: str = "pose") -> pin.SE3:
         ) from None
     if not (np.isfinite(p).all() and np.isfinite(R).all()):
         raise InvalidInputError(f"{name} contains NaN or inf", name=name, received="NaN or inf")
+    check_magnitude(p, name, unit="m")
     if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
         raise InvalidInputError(
             f"{name}: the rotation part is not a rotation matrix (R^T R != I or det < 0)",
@@ -223,6 +224,13 @@ class PoseTrajectory:
         Raises:
             InvalidInputError: Mismatched sizes, bad poses, rotations too far apart.
         """
+        if isinstance(poses, pin.SE3) or not isinstance(poses, (list, tuple, np.ndarray)):
+            raise InvalidInputError(
+                f"poses must be a list of N poses, got {type(poses).__name__} {brief(poses)}",
+                name="poses",
+                expected="a list of poses",
+                received=type(poses).__name__,
+            )
         placements = [as_se3(p, f"poses[{i}]") for i, p in enumerate(poses)]
         if not placements:
             raise InvalidInputError(
@@ -247,9 +255,23 @@ class PoseTrajectory:
         return cls(base, SampledTrajectory(times, coords, boundary))
 
     def __call__(self, t: float) -> PoseSample:
-        """The desired pose, velocity and acceleration at time t [s]."""
-        x, xd, xdd = self.coordinates(t)
-        x, xd, xdd = (as_vector(a, 6, "pose coordinates") for a in (x, xd, xdd))
+        """The desired pose, velocity and acceleration at time t [s].
+
+        Raises:
+            InvalidInputError: t not a finite real number, or coordinates that do not give
+                three finite (6,) arrays.
+        """
+        sample = self.coordinates(check_time(t))
+        if not isinstance(sample, tuple) or len(sample) != 3:
+            raise InvalidInputError(
+                f"the pose coordinates at t = {t} s must give (position, velocity, "
+                f"acceleration), got {type(sample).__name__}",
+                name="coordinates",
+                expected="a ReferenceSample of size 6",
+                received=type(sample).__name__,
+            )
+        x, xd, xdd = (as_vector(a, 6, "pose coordinates") for a in sample)
+        check_magnitude(x, "pose coordinates")
         phi, phi_dot = x[3:], xd[3:]
         R = self.base.rotation @ pin.exp3(phi)
         Jr = right_jacobian(phi)
@@ -262,4 +284,4 @@ class PoseTrajectory:
         )
 
     def __repr__(self) -> str:
-        return f"PoseTrajectory(base={self.base.translation.tolist()}, {self.coordinates!r})"
+        return f"PoseTrajectory(base={brief(self.base.translation)} m, {self.coordinates!r})"

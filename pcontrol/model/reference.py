@@ -19,8 +19,9 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..trajectory import Sinusoid
-from ..validation import as_vector
+from ..validation import as_vector, check_magnitude
 from .coordinates import frame_id
 from .pose_trajectory import PoseTrajectory
 from .task_space import TaskSpaceTrajectory
@@ -57,20 +58,29 @@ def resolve_reference(
     Default: amplitude 0.05 and frequencies 2, 3, 5, 7, ... rad/s, joint space.
 
     Raises:
-        InvalidInputError: Wrong sizes or non-finite values.
+        InvalidInputError: Not such a tuple, wrong sizes, non-finite values, magnitudes
+            above 1e6.
         UnknownNameError: An unknown frame.
     """
     if reference is None:
         return DemonstrationReference(np.full(m, 0.05), np.resize(np.array(_FREQUENCIES), m))
+    if not isinstance(reference, (tuple, list)) or len(reference) not in (2, 3):
+        raise InvalidInputError(
+            "reference must be (amplitude, frequency) or (amplitude, frequency, frame), got "
+            f"{type(reference).__name__} {reference!r:.60}",
+            name="reference",
+            expected="(amplitude, frequency[, frame])",
+            received=type(reference).__name__,
+        )
     frame = reference[2] if len(reference) > 2 else None
     size = m if frame is None else 6
     if frame is not None:
         frame_id(model, frame, where)
-    return DemonstrationReference(
-        as_vector(reference[0], size, "reference amplitude"),
-        as_vector(reference[1], size, "reference frequency"),
-        frame,
+    amplitude, frequency = (
+        check_magnitude(as_vector(value, size, f"reference {what}"), f"reference {what}")
+        for value, what in zip(reference[:2], ("amplitude", "frequency"), strict=True)
     )
+    return DemonstrationReference(amplitude, frequency, frame)
 
 
 def demonstration_trajectory(

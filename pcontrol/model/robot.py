@@ -15,40 +15,65 @@ Conventions (``docs/formulation.md``, "Symbols", and the paper's section 2):
 * indices ``idx_i`` (independent), ``idx_d`` (dependent), ``idx_a`` (actuated) are
   velocity indices; independent and actuated joints are one-DoF joints (``nq = nv = 1``).
 
-Names to indices: :meth:`Robot.q_index`, :meth:`Robot.v_index` and :meth:`Robot.frame_id`
-(logic in :mod:`pcontrol.model.coordinates`).
-
 Imports: pinocchio, numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
-:mod:`pcontrol.trajectory` and the modules of :mod:`pcontrol.model` below it (closures,
-coordinates, assembly, singularity, parameters, reference, state).
+:mod:`pcontrol.trajectory` and the modules of :mod:`pcontrol.model` below it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import InvalidInputError, LoopClosureError, RobotDescriptionError
+from ..errors import LoopClosureError, RobotDescriptionError
 from ..trajectory import Sinusoid
-from ..validation import as_vector
-from . import assembly, coordinates
+from ..validation import (
+    as_instance,
+    as_names,
+    as_text,
+    as_vector,
+    check_magnitude,
+    check_options,
+)
+from . import assembly
 from .assembly import AssemblyResult, CompatibilityResult
-from .closures import ClosureKinematics, LoopClosure
-from .coordinates import choose_independent, one_dof_indices, resolve_configuration
-from .limits import resolve_torque_limits
-from .parameters import model_parameters, parameter_names, set_model_parameters
+from .closure_policy import ClosureTolerance
+from .closures import ClosureKinematics, LoopClosure, as_closures
+from .coordinates import one_dof_indices, resolve_configuration, resolve_independent
+from .limits import add_armature, resolve_torque_limits, selection_matrix
+from .parameters import set_model_parameters
 from .reference import demonstration_trajectory, resolve_reference
+from .robot_description import RobotDescription
 from .singularity import SingularityThresholds
 from .state import State
 from .task_space import TaskSpaceTrajectory
 
-__all__ = ["Robot"]
+__all__ = ["ROBOT_OPTIONS", "Robot"]
+
+ROBOT_OPTIONS = (
+    "independent_joints",
+    "torque_limits",
+    "armature",
+    "home",
+    "gravity",
+    "name",
+    "singularity",
+    "source",
+    "variants",
+    "reference",
+    "closure_tolerance",
+)
+"""The keyword options of :class:`Robot` (and so of :func:`pcontrol.load_robot`)."""
 
 
-class Robot:
+class Robot(RobotDescription):
     """An immutable closed-chain robot: open tree + loop closures + actuation.
+
+    Its read-only description (sizes n, nq, k, m, n_a, r; names; indices; limits; the
+    home pose; names to indices) is :class:`~pcontrol.model.robot_description.
+    RobotDescription`'s; here: construction, assembly, states and variants.
 
     Args:
         model: Pinocchio model of the open tree. It is copied.
@@ -77,12 +102,17 @@ class Robot:
             (:meth:`reference_trajectory`); default 0.05 and 2, 3, 5, 7, ... rad/s. Or
             ``(amplitude, frequency, frame)``, (6,) each: sinusoids of that frame's pose
             [m, rad] (:mod:`pcontrol.model.reference`).
+        closure_tolerance: How far states given in full coordinates may be off the loops
+            (:class:`~pcontrol.model.closure_policy.ClosureTolerance`; default: warn above
+            1e-6, raise above 1e-2 [m or rad], for the closure residual and for |A v|).
 
     Raises:
         RobotDescriptionError: On unknown names, closures between frames of one body,
             dependent closure rows, fewer actuators than degrees of freedom, independent
             coordinates that do not parametrise the loops, or a loop that cannot close near
             the home guess (:class:`~pcontrol.errors.LoopClosureError`).
+        InvalidInputError: A malformed argument (each is checked, :mod:`pcontrol.validation`)
+            or an unknown option (the error lists :data:`ROBOT_OPTIONS`).
     """
 
     def __init__(
@@ -104,37 +134,30 @@ class Robot:
         source: str | None = None,
         variants: Sequence[str] = (),
         reference: tuple[Sequence[float], Sequence[float]] | None = None,
+        closure_tolerance: ClosureTolerance | None = None,
+        **unknown: Any,
     ) -> None:
+        check_options(unknown, ROBOT_OPTIONS, "Robot")
+        model = as_instance(model, pin.Model, "model", "a pinocchio.Model")
+        closures = as_closures(closures)
         self._model = pin.Model(model)
-        self._name = name or model.name or "robot"
-        self._source = source
-        self._variants = tuple(variants)
-        self._singularity = singularity or SingularityThresholds()
+        self._name = (model.name or "robot") if name is None else as_text(name, "name")
+        self._source = None if source is None else as_text(source, "source")
+        self._variants = as_names(variants, "variants", minimum=0)
+        self._singularity = _option(singularity, SingularityThresholds, "singularity")
+        self._closure_tolerance = _option(closure_tolerance, ClosureTolerance, "closure_tolerance")
         where = f"robot {self._name!r}" + (f" ({source})" if source else "")
         if gravity is not None:
-            self._model.gravity.linear = as_vector(gravity, 3, "gravity")
+            self._model.gravity.linear = check_magnitude(
+                as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2"
+            )
 
         # --- actuation --------------------------------------------------------------
-        self._actuated = tuple(actuated_joints)
-        if not self._actuated:
-            raise RobotDescriptionError(f"{where}: no actuated joints given", robot=self._name)
-        if len(set(self._actuated)) != len(self._actuated):
-            raise RobotDescriptionError(
-                f"{where}: actuated joints repeated: {self._actuated}", robot=self._name
-            )
+        self._actuated = as_names(actuated_joints, "actuated_joints")
         indices = [one_dof_indices(self._model, j, where) for j in self._actuated]
         self._idx_a = np.array([v for v, _ in indices])
         self._qidx_a = np.array([q for _, q in indices])
-        if armature is not None:
-            arm = as_vector(armature, len(self._actuated), "armature")
-            if np.any(arm < 0):
-                raise InvalidInputError(
-                    f"{where}: armature must be >= 0, got {arm}",
-                    name="armature",
-                    expected=">= 0",
-                    received=arm,
-                )
-            self._model.armature[self._idx_a] += arm
+        add_armature(self._model, self._idx_a, armature, where)
         self._tau_lower, self._tau_upper = resolve_torque_limits(
             torque_limits, np.asarray(self._model.effortLimit)[self._idx_a], self._actuated, where
         )
@@ -163,181 +186,22 @@ class Robot:
         # --- home: onto the manifold, rank, independent coordinates, assembly ---------
         q_guess = resolve_configuration(self._model, home, "home", where)
         q0, a_home = assembly.close_loops(self._model, self._kinematics, q_guess, self._data, where)
-        if independent_joints is None:
-            independent_joints = choose_independent(
-                self._model, a_home, self._idx_a, self._actuated, self._m, self._singularity.warn
-            )
-        self._independent = tuple(independent_joints)
-        if len(self._independent) != self._m or len(set(self._independent)) != self._m:
-            raise RobotDescriptionError(
-                f"{where}: {len(self._independent)} independent coordinates given "
-                f"({self._independent}); the mechanism has m = n - k = {n} - {self._k} = "
-                f"{self._m} degrees of freedom and needs m distinct ones",
-                m=self._m,
-                received=self._independent,
-            )
-        indices = [one_dof_indices(self._model, j, where) for j in self._independent]
-        self._idx_i = np.array([v for v, _ in indices])
-        self._qidx_i = np.array([q for _, q in indices])
-        independent_set = set(self._idx_i.tolist())
-        self._idx_d = np.array([i for i in range(n) if i not in independent_set])
-        cond = float(np.linalg.cond(a_home[:, self._idx_d]))
-        if not np.isfinite(cond) or cond > self._singularity.error:
-            raise RobotDescriptionError(
-                f"{where}: the independent coordinates {self._independent} do not parametrise "
-                f"the loops at the home pose (condition number of A_d {cond:.3g}); choose "
-                "joints whose motion is not fixed by the others",
-                independent=self._independent,
-                condition=cond,
-            )
-        # the actuation selection matrix S (n, n_a): tau = S tau_a
-        self._S = np.zeros((n, len(self._actuated)))
-        self._S[self._idx_a, np.arange(len(self._actuated))] = 1.0
-        self._S.setflags(write=False)
+        self._independent, self._idx_i, self._qidx_i, self._idx_d = resolve_independent(
+            self._model,
+            a_home,
+            independent_joints,
+            self._idx_a,
+            self._actuated,
+            self._k,
+            self._singularity,
+            where,
+        )
+        self._S = selection_matrix(n, self._idx_a)  # (n, n_a): tau = S tau_a
         # keep the guess's independent values exactly
         q0[self._qidx_i] = q_guess[self._qidx_i]
         self._home = self.assemble(q_guess[self._qidx_i], guess=q0).q
         self._home.setflags(write=False)
         self._reference = resolve_reference(self._model, reference, self._m, where)
-
-    # ------------------------------------------------------------------ description
-    @property
-    def name(self) -> str:
-        """Name of the robot."""
-        return self._name
-
-    @property
-    def source(self) -> str | None:
-        """Path (or description) the robot was loaded from."""
-        return self._source
-
-    @property
-    def variants(self) -> tuple[str, ...]:
-        """Variants offered by the robot's description file."""
-        return self._variants
-
-    @property
-    def model(self) -> pin.Model:
-        """The Pinocchio model of the open tree (treat as read-only)."""
-        return self._model
-
-    @property
-    def workspace(self) -> pin.Data:
-        """The robot's shared Pinocchio data, used by states built without one.
-
-        Not thread-safe: give each thread its own ``model.createData()``.
-        """
-        return self._data
-
-    @property
-    def closures(self) -> tuple[LoopClosure, ...]:
-        """The loop closures."""
-        return self._kinematics.closures
-
-    @property
-    def closure_rows(self) -> tuple[tuple[str, ...], ...]:
-        """Selected rows of each closure (names, world axes)."""
-        return self._kinematics.row_names
-
-    @property
-    def closure_row_indices(self) -> tuple[np.ndarray, ...]:
-        """Selected rows of each closure as indices into its 3 (point) or 6 (weld) rows."""
-        return self._kinematics.row_indices
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        """Names of the joints of the open tree, in model order (universe excluded)."""
-        return tuple(self._model.names)[1:]
-
-    @property
-    def actuated_joints(self) -> tuple[str, ...]:
-        """Names of the actuated joints, in the order of ``tau_a``."""
-        return self._actuated
-
-    @property
-    def independent_joints(self) -> tuple[str, ...]:
-        """Names of the independent coordinates theta~, in order."""
-        return self._independent
-
-    @property
-    def n(self) -> int:
-        """Number of joint velocities of the open tree."""
-        return int(self._model.nv)
-
-    @property
-    def nq(self) -> int:
-        """Number of joint positions of the open tree."""
-        return int(self._model.nq)
-
-    @property
-    def k(self) -> int:
-        """Number of independent closure rows."""
-        return self._k
-
-    @property
-    def m(self) -> int:
-        """Degrees of freedom of the closed chain, ``n - k``."""
-        return self._m
-
-    @property
-    def n_a(self) -> int:
-        """Number of actuated joints."""
-        return len(self._actuated)
-
-    @property
-    def r(self) -> int:
-        """Degree of redundancy, ``n_a - m``."""
-        return self.n_a - self._m
-
-    @property
-    def idx_i(self) -> np.ndarray:
-        """Velocity indices of the independent coordinates (m,)."""
-        return self._idx_i
-
-    @property
-    def idx_d(self) -> np.ndarray:
-        """Velocity indices of the dependent coordinates (k,)."""
-        return self._idx_d
-
-    @property
-    def idx_a(self) -> np.ndarray:
-        """Velocity indices of the actuated joints (n_a,)."""
-        return self._idx_a
-
-    @property
-    def qidx_i(self) -> np.ndarray:
-        """Position indices of the independent coordinates (m,)."""
-        return self._qidx_i
-
-    @property
-    def qidx_a(self) -> np.ndarray:
-        """Position indices of the actuated joints (n_a,)."""
-        return self._qidx_a
-
-    @property
-    def S(self) -> np.ndarray:
-        """Actuation selection matrix (n, n_a): ``tau = S tau_a``."""
-        return self._S
-
-    @property
-    def torque_lower(self) -> np.ndarray:
-        """Lower actuator limits (n_a,) [N m or N]."""
-        return self._tau_lower
-
-    @property
-    def torque_upper(self) -> np.ndarray:
-        """Upper actuator limits (n_a,) [N m or N]."""
-        return self._tau_upper
-
-    @property
-    def gravity(self) -> np.ndarray:
-        """Gravity vector (3,) [m/s^2]."""
-        return np.array(self._model.gravity.linear)
-
-    @property
-    def home(self) -> np.ndarray:
-        """The assembled home configuration (nq,) (read-only)."""
-        return self._home
 
     def reference_trajectory(self) -> Sinusoid | TaskSpaceTrajectory:
         """The robot's demonstration trajectory, inside its workspace, from the home pose.
@@ -351,100 +215,62 @@ class Robot:
         """
         return demonstration_trajectory(self, self._reference)
 
-    @property
-    def singularity(self) -> SingularityThresholds:
-        """Thresholds used for singularity warnings and errors."""
-        return self._singularity
-
-    @property
-    def parameters(self) -> np.ndarray:
-        """Dynamic parameters p of the open tree (see :mod:`pcontrol.model.parameters`)."""
-        return model_parameters(self._model)
-
-    @property
-    def parameter_names(self) -> tuple[str, ...]:
-        """Names of the entries of :attr:`parameters`."""
-        return parameter_names(self._model)
-
-    @property
-    def kinematics(self) -> ClosureKinematics:
-        """The resolved loop closures: residual, Jacobian and its time variation."""
-        return self._kinematics
-
-    def __repr__(self) -> str:
-        return (
-            f"Robot({self._name!r}, n={self.n}, k={self.k}, m={self.m}, n_a={self.n_a}, r={self.r})"
-        )
-
     # ------------------------------------------------------------------ variants
-    def _replace(self, **changes) -> Robot:
-        kwargs = dict(
-            model=self._model,
-            closures=self._kinematics.selected(),
-            actuated_joints=self._actuated,
-            independent_joints=self._independent,
-            torque_limits=(self._tau_lower, self._tau_upper),
-            home=self._home,
-            gravity=None,
-            name=self._name,
-            singularity=self._singularity,
-            source=self._source,
-            variants=self._variants,
-            reference=self._reference,
-        )
+    def _replace(self, **changes: Any) -> Robot:
+        """A robot built with this one's arguments, some changed (internal)."""
+        kwargs = {name: getattr(self, attribute) for name, attribute in _ARGUMENTS.items()}
+        kwargs["torque_limits"] = (self._tau_lower, self._tau_upper)
         kwargs.update(changes)
-        model = kwargs.pop("model")
-        closures = kwargs.pop("closures")
-        actuated = kwargs.pop("actuated_joints")
-        return Robot(model, closures, actuated, **kwargs)
+        model, closures = kwargs.pop("model"), kwargs.pop("closures")
+        return Robot(model, closures, kwargs.pop("actuated_joints"), **kwargs)
 
     def with_parameters(self, p: np.ndarray | Sequence[float]) -> Robot:
         """A copy whose bodies and armatures carry the dynamic parameters ``p``.
 
         Args:
-            p: Parameter vector (n_p,) as returned by :attr:`parameters`.
+            p: Parameter vector (n_p,) as returned by :attr:`parameters`, physical
+                (:func:`~pcontrol.model.parameters.physical_consistency`).
+
+        Raises:
+            InvalidInputError: p malformed (not real, wrong length, not finite) or not
+                physical.
         """
         model = pin.Model(self._model)
         set_model_parameters(model, p)
         return self._replace(model=model)
 
     def with_gravity(self, gravity: Sequence[float]) -> Robot:
-        """A copy with another gravity vector (3,) [m/s^2]."""
+        """A copy with another gravity vector (3,) [m/s^2] (magnitude <= 1e6)."""
+        gravity = check_magnitude(as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2")
         return self._replace(gravity=gravity)
 
-    def with_torque_limits(self, limits) -> Robot:
-        """A copy with other actuator limits (same forms as the constructor's)."""
+    def with_torque_limits(self, limits: Any) -> Robot:
+        """A copy with other actuator limits (the constructor's ``torque_limits`` forms).
+
+        ``None`` takes the model's effort limits.
+        """
         return self._replace(torque_limits=limits)
 
     def with_independent_joints(self, joints: Sequence[str]) -> Robot:
-        """A copy parametrised by other independent coordinates."""
-        return self._replace(independent_joints=tuple(joints))
+        """A copy parametrised by other independent coordinates (m joint names)."""
+        return self._replace(independent_joints=as_names(joints, "joints"))
+
+    def with_closure_tolerance(self, tolerance: ClosureTolerance) -> Robot:
+        """A copy with another closure policy (:class:`ClosureTolerance`)."""
+        return self._replace(
+            closure_tolerance=as_instance(tolerance, ClosureTolerance, "tolerance")
+        )
 
     # ------------------------------------------------------------------ kinematics
     def residual(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """Selected closure residual H(q) (k,) [m or rad] at a configuration (nq,)."""
-        q = as_vector(q, self.nq, "q")
+        q = assembly.configuration(self, q, "q")
         pin.framesForwardKinematics(self._model, self._data, q)
         return self._kinematics.residual(self._data)
 
-    def q_index(self, joint: str) -> int | slice:
-        """A joint's entries of q (nq,): an int (one coordinate) or a slice (UnknownNameError).
-
-        A URDF ``continuous`` joint has two (cos, sin), a spherical one four (a quaternion).
-        """
-        return coordinates.q_index(self._model, joint, self._name)
-
-    def v_index(self, joint: str) -> int | slice:
-        """A joint's entries of v (n,) and tau: an int (one DoF) or a slice (UnknownNameError)."""
-        return coordinates.v_index(self._model, joint, self._name)
-
-    def frame_id(self, frame: str) -> int:
-        """The Pinocchio id of a frame, for ``data.oMf[id]`` (UnknownNameError if none)."""
-        return coordinates.frame_id(self._model, frame, self._name)
-
     def frame_placement(self, q: np.ndarray | Sequence[float], frame: str) -> pin.SE3:
         """World placement of a frame at configuration ``q`` (nq,)."""
-        q = as_vector(q, self.nq, "q")
+        q = assembly.configuration(self, q, "q")
         fid = self.frame_id(frame)
         pin.framesForwardKinematics(self._model, self._data, q)
         return pin.SE3(self._data.oMf[fid])
@@ -471,10 +297,11 @@ class Robot:
         Args:
             independent: Values of the independent coordinates theta~ (m,) [rad or m].
             guess: Starting configuration (nq,); default :attr:`home`.
-            tolerance: Convergence threshold on max |H| [m or rad]; the solution is accepted
-                at up to 10 x ``tolerance`` when rounding prevents further progress.
-            max_iterations: Newton iterations before giving up.
-            max_step: Largest change of one dependent coordinate per iteration [rad or m].
+            tolerance: Convergence threshold on max |H| [m or rad], in (0, 1]; the solution
+                is accepted at up to 10 x ``tolerance`` when rounding prevents progress.
+            max_iterations: Newton iterations before giving up (an integer, 1 .. 10000).
+            max_step: Largest change of one dependent coordinate per iteration [rad or
+                m], in (0, 1e6].
             data: Pinocchio data to work in (default :attr:`workspace`).
 
         Returns:
@@ -484,7 +311,8 @@ class Robot:
             AssemblyError: No solution found, e.g. an unreachable pose; it carries the final
                 residual, the iterations and the last iterate.
             SingularConfigurationError: A_d is exactly singular on the way.
-            InvalidInputError: Wrong shapes or non-finite values.
+            InvalidInputError: Wrong types, shapes, non-finite values or out of range (the
+                coordinates' magnitudes <= 1e6).
         """
         return assembly.assemble(
             self,
@@ -513,8 +341,9 @@ class Robot:
         Args:
             actuated: Positions of the actuated joints (n_a,) [rad or m].
             guess: Starting configuration (nq,); default :attr:`home`.
-            tolerance: Max closure residual [m or rad] below which they are compatible.
-            max_iterations: Gauss-Newton iterations.
+            tolerance: Max closure residual [m or rad] below which they are compatible, in
+                (0, 1].
+            max_iterations: Gauss-Newton iterations (1 .. 10000).
 
         Returns:
             Compatibility flag, max closure residual at the fit, and the fitted configuration.
@@ -553,15 +382,24 @@ class Robot:
         v: np.ndarray | Sequence[float] | None = None,
         *,
         data: pin.Data | None = None,
+        closure_tolerance: ClosureTolerance | None = None,
     ) -> State:
         """The configuration-dependent quantities at (q, v) (see :class:`pcontrol.State`).
 
+        (q, v) is checked against the loops (:meth:`pcontrol.State.check_closure`): a
+        closure residual or |A v| above the closure tolerance warns, far above it raises.
+
         Args:
             q: Configuration (nq,), on the closure manifold.
-            v: Joint velocities (n,) with A v = 0; default zero.
+            v: Joint velocities (n,) with A v = 0; default (None) zero.
             data: Pinocchio data to work in (default :attr:`workspace`).
+            closure_tolerance: Default :attr:`closure_tolerance`.
+
+        Raises:
+            InvalidInputError: Malformed q or v (magnitudes <= 1e6), or a state off the
+                loops beyond the closure tolerance's error thresholds.
         """
-        return State(self, q, v, data=data)
+        return State(self, q, v, data=data, closure_tolerance=closure_tolerance)
 
     def reduced_state(
         self,
@@ -574,16 +412,41 @@ class Robot:
         """The state at reduced coordinates (theta~, theta~dot): assembles q, v = J theta~dot.
 
         Args:
-            independent: Independent coordinates theta~ (m,).
-            independent_velocity: Their velocities (m,).
+            independent: Independent coordinates theta~ (m,) [rad or m].
+            independent_velocity: Their velocities (m,) [rad/s or m/s].
             guess: Assembly guess (nq,) (warm start); default :attr:`home`.
             data: Pinocchio data to work in (default :attr:`workspace`).
+
+        Raises:
+            InvalidInputError: Malformed arguments (magnitudes <= 1e6).
+            AssemblyError: The loops cannot be closed there.
         """
-        qd_i = as_vector(independent_velocity, self._m, "independent velocity")
+        qd_i = check_magnitude(
+            as_vector(independent_velocity, self._m, "independent_velocity"),
+            "independent_velocity",
+            unit="rad/s or m/s",
+        )
         result = self.assemble(independent, guess, data=data)
-        # assemble() leaves the joint Jacobians at the solution in the data
-        a = self._kinematics.jacobian(self._data if data is None else data)
-        v = np.zeros(self.n)
-        v[self._idx_i] = qd_i
-        v[self._idx_d] = -np.linalg.solve(a[:, self._idx_d], a[:, self._idx_i] @ qd_i)
-        return State(self, result.q, v, data=data)
+        data = self._data if data is None else data
+        return State._unchecked(self, result.q, assembly.tangent_velocity(self, data, qd_i), data)
+
+
+# the constructor's arguments of Robot._replace, from the attributes that hold them
+_ARGUMENTS = {
+    "model": "_model",
+    "closures": "_selected_closures",
+    "actuated_joints": "_actuated",
+    "independent_joints": "_independent",
+    "home": "_home",
+    "name": "_name",
+    "singularity": "_singularity",
+    "source": "_source",
+    "variants": "_variants",
+    "reference": "_reference",
+    "closure_tolerance": "_closure_tolerance",
+}
+
+
+def _option(value: Any, cls: type, name: str) -> Any:
+    """``cls()`` for None, else ``value`` checked to be a ``cls`` (internal)."""
+    return cls() if value is None else as_instance(value, cls, name)

@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import InvalidInputError, SingularConfigurationError, SingularityWarning
+from ..validation import as_scalar, as_text
 
 __all__ = ["Conditioning", "SingularityThresholds"]
 
@@ -51,12 +52,20 @@ class SingularityThresholds:
         warn: Above this, a :class:`~pcontrol.errors.SingularityWarning` is issued.
         error: Above this (or for an exactly singular matrix), a
             :class:`~pcontrol.errors.SingularConfigurationError` is raised.
+
+    Both are real numbers >= 1 (``inf``: never), ``warn <= error``.
+
+    Raises:
+        InvalidInputError: Otherwise.
     """
 
     warn: float = 1e3
     error: float = 1e8
 
     def __post_init__(self) -> None:
+        for name in ("warn", "error"):
+            value = as_scalar(getattr(self, name), name, minimum=1.0, allow_inf=True)
+            object.__setattr__(self, name, value)
         if not (1.0 <= self.warn <= self.error):
             raise InvalidInputError(
                 f"singularity thresholds need 1 <= warn <= error, got warn={self.warn}, "
@@ -67,7 +76,14 @@ class SingularityThresholds:
             )
 
     def check(self, kind: str, condition: float) -> None:
-        """Warn or raise for a condition number of the given kind."""
+        """Warn or raise for a condition number of the given kind.
+
+        Args:
+            kind: ``"parametrisation"`` or ``"actuation"`` (or another name, e.g. ``"task"``).
+            condition: The condition number (>= 1, or inf).
+        """
+        kind = as_text(kind, "kind")
+        condition = as_scalar(condition, "condition", allow_inf=True)
         if not np.isfinite(condition) or condition > self.error:
             raise SingularConfigurationError(
                 f"{kind} singularity: condition number {condition:.3g} exceeds {self.error:.3g}"

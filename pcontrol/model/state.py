@@ -22,19 +22,29 @@ Symbols follow ``docs/formulation.md`` (and the paper where it is right):
 Pinocchio data is shared (by default the robot's workspace): every cached quantity is a
 copy, and every lazily computed one reruns its Pinocchio kernel from (q, v), so several
 states of one robot can coexist.
+
+Checks at the boundary: (q, v) are real, finite, of magnitude <= 1e6 (positions [rad or
+m], velocities [rad/s or m/s]: so that every product the dynamics forms stays finite) and
+on the loops within the robot's closure tolerance
+(:mod:`pcontrol.model.closure_policy`); every dynamics quantity is checked finite when it
+is computed. Internal callers whose states are on the loops by construction
+(``robot.reduced_state``, the task-space inverse kinematics) build them with
+``State._unchecked``, which skips both.
 """
 
 from __future__ import annotations
 
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import SingularConfigurationError
+from ..errors import InvalidInputError, SingularConfigurationError
 from ..kernels.canonical import null_space_basis
-from ..validation import as_vector
+from ..validation import MAX_MAGNITUDE, as_instance, as_scalar, as_vector, brief, check_magnitude
+from .closure_policy import ClosureCheck, ClosureTolerance
+from .robot_description import RobotDescription
 from .singularity import Conditioning, SingularityThresholds
 
 if TYPE_CHECKING:
@@ -60,14 +70,32 @@ _DERIVED_FROM_J = frozenset(
 )
 
 
+def _finite(value: Any, what: str, state: State) -> Any:
+    """``value`` if every entry is finite, else an InvalidInputError naming the state."""
+    if not np.isfinite(value).all():
+        raise InvalidInputError(
+            f"{state.robot.name}: {what} is not finite at this state (|q| <= "
+            f"{np.abs(state.q).max():.3g}, |v| <= {np.abs(state.v).max():.3g}): the robot's "
+            "parameters or the state's magnitudes overflow",
+            name="state",
+            expected=f"a finite {what}",
+            received=brief(value),
+        )
+    return value
+
+
 class State:
     r"""Kinematics and dynamics of a closed-chain robot at one (q, v).
 
     Args:
         robot: The robot.
-        q: Configuration (nq,), on the closure manifold (e.g. from ``robot.assemble``).
-        v: Joint velocities (n,), tangent to it (A v = 0); default zero.
+        q: Configuration (nq,) [rad or m], on the closure manifold (e.g. from
+            ``robot.assemble``).
+        v: Joint velocities (n,) [rad/s or m/s], tangent to it (A v = 0); default (None)
+            zero.
         data: Pinocchio data to work in (default ``robot.workspace``).
+        closure_tolerance: How far (q, v) may be off the loops (default
+            ``robot.closure_tolerance``, :meth:`check_closure`): warn, or raise.
 
     Attributes:
         robot: The robot.
@@ -81,7 +109,8 @@ class State:
         theta_dot: Independent velocities theta~dot = v[idx_i] (m,).
 
     Raises:
-        InvalidInputError: Wrong shapes, NaN or inf.
+        InvalidInputError: Not a robot, wrong shapes, NaN or inf, magnitudes above 1e6, or
+            (q, v) off the loops beyond the closure tolerance's error thresholds.
         SingularConfigurationError: A_d exactly singular (no J exists).
     """
 
@@ -92,10 +121,35 @@ class State:
         v: np.ndarray | None = None,
         *,
         data: pin.Data | None = None,
+        closure_tolerance: ClosureTolerance | None = None,
     ) -> None:
+        robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
+        q = check_magnitude(as_vector(q, robot.nq, "q"), "q", unit="rad or m")
+        v = (
+            np.zeros(robot.n)
+            if v is None
+            else check_magnitude(as_vector(v, robot.n, "v"), "v", unit="rad/s or m/s")
+        )
+        data = None if data is None else as_instance(data, pin.Data, "data")
+        if closure_tolerance is not None:
+            as_instance(closure_tolerance, ClosureTolerance, "closure_tolerance")
+        self._setup(robot, q, v, data)
+        self.check_closure(closure_tolerance, stacklevel=4)
+
+    @classmethod
+    def _unchecked(
+        cls, robot: Robot, q: np.ndarray, v: np.ndarray, data: pin.Data | None = None
+    ) -> State:
+        """A state from float arrays of the right shapes, on the loops: no checks (internal)."""
+        state = object.__new__(cls)
+        state._setup(robot, q, v, data)
+        return state
+
+    def _setup(self, robot: Robot, q: np.ndarray, v: np.ndarray, data: pin.Data | None) -> None:
+        """The kinematics at (q, v) (internal)."""
         self.robot = robot
-        self.q = as_vector(q, robot.nq, "q")
-        self.v = np.zeros(robot.n) if v is None else as_vector(v, robot.n, "v")
+        self.q = q
+        self.v = v
         model = robot.model
         self._data = robot.workspace if data is None else data
         data = self._data
@@ -127,6 +181,39 @@ class State:
         self.J_dot = J_dot
         self.theta_dot = self.v[idx_i]
 
+    def __repr__(self) -> str:
+        robot = self.robot
+        return (
+            f"State({robot.name!r}, theta={brief(self.theta)}, theta_dot={brief(self.theta_dot)}"
+            f", residual={np.abs(self.residual).max(initial=0.0):.2g})"
+        )
+
+    def check_closure(
+        self, tolerance: ClosureTolerance | None = None, *, stacklevel: int = 2
+    ) -> ClosureCheck:
+        """How far (q, v) is off the loops, checked against a closure tolerance.
+
+        The closure residual max |H(q)| [m or rad] and the velocity residual max |A v|
+        [m/s or rad/s]; above ``tolerance.warn`` (``velocity_warn``) a
+        :class:`~pcontrol.errors.ClosureWarning`, above ``error`` (``velocity_error``) an
+        InvalidInputError naming ``q`` (``v``). ``robot.state`` and ``State`` call it.
+
+        Args:
+            tolerance: Default ``robot.closure_tolerance``.
+            stacklevel: Of the warning (2: the caller of this method).
+
+        Returns:
+            The two residuals.
+        """
+        tolerance = self.robot.closure_tolerance if tolerance is None else tolerance
+        tolerance = as_instance(tolerance, ClosureTolerance, "tolerance", "a ClosureTolerance")
+        return tolerance.check(
+            float(np.abs(self.residual).max(initial=0.0)),
+            float(np.abs(self.velocity_residual).max(initial=0.0)),
+            self.robot.name,
+            stacklevel=stacklevel + 1,
+        )
+
     # ------------------------------------------------------------------ kinematics
     @property
     def theta(self) -> np.ndarray:
@@ -149,7 +236,10 @@ class State:
         return self.A @ self.v
 
     def J_dot_times(self, w: np.ndarray) -> np.ndarray:
-        r"""Jdot w (n,) for any w (m,): dependent rows :math:`-A_d^{-1}\dot A (J w)`."""
+        r"""Jdot w (n,) for any w (m,).
+
+        The dependent rows are :math:`-A_d^{-1}\dot A (J w)`.
+        """
         return self.J_dot @ as_vector(w, self.robot.m, "w")
 
     @cached_property
@@ -235,8 +325,12 @@ class State:
         direction that is lost (the controller's "damped" singularity policy).
 
         Args:
-            damping: mu > 0 [units of A's entries].
+            damping: mu > 0 [units of A's entries], at most 1e6.
+
+        Raises:
+            InvalidInputError: damping not a finite number in (0, 1e6].
         """
+        damping = as_scalar(damping, "damping", minimum=0.0, strict=True, maximum=MAX_MAGNITUDE)
         out = object.__new__(State)
         out.__dict__.update({k: v for k, v in self.__dict__.items() if k not in _DERIVED_FROM_J})
         A_d = self._A_d
@@ -256,22 +350,25 @@ class State:
     def M(self) -> np.ndarray:
         """Joint-space inertia matrix (n, n) (CRBA, armature included)."""
         # Pinocchio 4.1's Python crba returns the full symmetric matrix (tested)
-        return np.array(pin.crba(self.robot.model, self._data, self.q))
+        return _finite(np.array(pin.crba(self.robot.model, self._data, self.q)), "M", self)
 
     @cached_property
     def C(self) -> np.ndarray:
         """Coriolis matrix (n, n), Christoffel form (``pin.computeCoriolisMatrix``)."""
-        return np.array(pin.computeCoriolisMatrix(self.robot.model, self._data, self.q, self.v))
+        C = pin.computeCoriolisMatrix(self.robot.model, self._data, self.q, self.v)
+        return _finite(np.array(C), "C", self)
 
     @cached_property
     def N(self) -> np.ndarray:
         """Generalised gravity (n,)."""
-        return np.array(pin.computeGeneralizedGravity(self.robot.model, self._data, self.q))
+        N = pin.computeGeneralizedGravity(self.robot.model, self._data, self.q)
+        return _finite(np.array(N), "N", self)
 
     @cached_property
     def nonlinear_effects(self) -> np.ndarray:
         """C v + N (n,) (RNEA at zero acceleration)."""
-        return np.array(pin.nonLinearEffects(self.robot.model, self._data, self.q, self.v))
+        h = pin.nonLinearEffects(self.robot.model, self._data, self.q, self.v)
+        return _finite(np.array(h), "C v + N", self)
 
     @cached_property
     def M_bar(self) -> np.ndarray:
@@ -321,12 +418,13 @@ class State:
         return self.M @ self.J @ np.linalg.solve(self.M_bar, self.J.T)
 
     def generalized_torque(self, tau_a: np.ndarray) -> np.ndarray:
-        """Tau = S tau_a (n,) from actuator torques (n_a,)."""
+        """Tau = S tau_a (n,) from actuator torques (n_a,) [N m or N]."""
         return self.robot.S @ as_vector(tau_a, self.robot.n_a, "tau_a")
 
     def reduced_torque(self, tau_a: np.ndarray) -> np.ndarray:
         """u = J_a^T tau_a (m,): the generalised force the actuators apply to the DOF."""
-        return self.J_a.T @ as_vector(tau_a, self.robot.n_a, "tau_a")
+        u = self.J_a.T @ as_vector(tau_a, self.robot.n_a, "tau_a")
+        return _finite(u, "u = J_a^T tau_a (tau_a too large)", self)
 
     def multipliers(self, tau: np.ndarray) -> np.ndarray:
         r"""Lagrange multipliers lambda (k,) for joint torques tau (n,), paper's (11).
@@ -336,7 +434,7 @@ class State:
         """
         tau = as_vector(tau, self.robot.n, "tau")
         rhs = -self.drift + self._M_inv_A_T.T @ (self.nonlinear_effects - tau)
-        return np.linalg.solve(self._A_M_inv_A_T, rhs)
+        return _finite(np.linalg.solve(self._A_M_inv_A_T, rhs), "lambda (tau too large)", self)
 
     def constraint_force(self, tau: np.ndarray) -> np.ndarray:
         """Generalised constraint force f = A^T lambda (n,) for joint torques tau (n,)."""
@@ -357,9 +455,10 @@ class State:
             a: Acceleration multiplying M (n,).
         """
         n = self.robot.n
-        w = as_vector(w, n, "w")
+        w = check_magnitude(as_vector(w, n, "w"), "w", unit="rad/s or m/s")
         a = as_vector(a, n, "a")
-        return np.hstack([self._body_regressor(w, a), np.diag(a)])
+        Y = np.hstack([self._body_regressor(w, a), np.diag(a)])
+        return _finite(Y, "the regressor Y(w, a) (a too large)", self)
 
     def _body_regressor(self, w: np.ndarray, a: np.ndarray) -> np.ndarray:
         """The 10-per-body columns of :meth:`regressor_full` (n, 10 n_bodies), unchecked."""
@@ -377,19 +476,31 @@ class State:
         = J^T[M(J\dot v_r + \dot J v_r) + C(\theta, \dot\theta)Jv_r + N]`.
 
         Args:
-            v_r: Reference velocity of the independent coordinates (m,).
+            v_r: Reference velocity of the independent coordinates (m,) [rad/s or m/s],
+                magnitude <= 1e6.
             a_r: Its derivative (m,).
+
+        Raises:
+            InvalidInputError: Malformed arguments, or a regressor that overflows.
         """
         m = self.robot.m
-        return self._regressor(as_vector(v_r, m, "v_r"), as_vector(a_r, m, "a_r"))
+        v_r = check_magnitude(as_vector(v_r, m, "v_r"), "v_r", unit="rad/s or m/s")
+        Y = self._regressor(v_r, as_vector(a_r, m, "a_r"))
+        return _finite(Y, "the regressor Y_bar(v_r, a_r) (a_r too large)", self)
 
     def reduced_inertia(self, p: np.ndarray) -> np.ndarray:
         r"""M_bar (m, m) of the model with parameters p (n_p,), from the regressor.
 
         :math:`M(p)Je_j = (Y(\theta, 0, Je_j) - Y(\theta, 0, 0))p`: what a controller that
         knows only its estimates can compute (1 + m regressor evaluations).
+
+        Raises:
+            InvalidInputError: p not (n_p,) finite real numbers.
         """
-        return reduced_inertia(self.robot, self._data, self.q, self.J, p)
+        from .parameters import n_parameters
+
+        p = as_vector(p, n_parameters(self.robot.model), "p")
+        return _finite(reduced_inertia(self.robot, self._data, self.q, self.J, p), "M_bar(p)", self)
 
     def _regressor(self, v_r: np.ndarray, a_r: np.ndarray) -> np.ndarray:
         """:meth:`regressor` without input checks (the controllers' path)."""

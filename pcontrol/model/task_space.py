@@ -47,15 +47,37 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import AssemblyError, InvalidInputError, SingularConfigurationError
-from ..trajectory import ReferenceSample, SampledTrajectory
-from ..validation import as_vector
+from ..trajectory import ReferenceSample, SampledTrajectory, check_time
+from ..validation import (
+    as_choice,
+    as_instance,
+    as_integer,
+    as_scalar,
+    as_vector,
+    brief,
+    check_magnitude,
+    check_options,
+)
 from .coordinates import frame_id
 from .pose_trajectory import PoseTrajectory, as_se3
+from .robot_description import RobotDescription
+from .state import State
 
 if TYPE_CHECKING:
     from .robot import Robot
 
 __all__ = ["TaskSpace", "TaskSpaceSample", "TaskSpaceTrajectory"]
+
+# the keyword options of TaskSpaceTrajectory (from_samples passes them on)
+_OPTIONS = (
+    "plane",
+    "components",
+    "guess",
+    "start_time",
+    "max_time_step",
+    "tolerance",
+    "max_iterations",
+)
 
 _ROWS = {
     ("spatial", "pose"): (0, 1, 2, 3, 4, 5),
@@ -86,7 +108,9 @@ class TaskSpace:
 
     Raises:
         UnknownNameError: No such frame.
-        InvalidInputError: A task whose dimension is not m, or unknown components.
+        InvalidInputError: Not a robot, a frame name that is not a string, a plane that is
+            neither ``"xy"`` nor a placement, unknown components, or a task whose
+            dimension is not m.
     """
 
     def __init__(
@@ -97,6 +121,7 @@ class TaskSpace:
         plane: Any = None,
         components: str | None = None,
     ) -> None:
+        robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
         self.robot = robot
         self.frame = frame
         self.frame_id = frame_id(robot.model, frame, robot.name)
@@ -115,13 +140,7 @@ class TaskSpace:
         if components is None:
             fitting = [c for c in choices if len(_ROWS[self.kind, c]) == robot.m]
             components = fitting[0] if fitting else "pose"
-        if components not in choices:
-            raise InvalidInputError(
-                f"unknown task components {components!r}; valid: {', '.join(choices)}",
-                name="components",
-                expected=tuple(choices),
-                received=components,
-            )
+        as_choice(components, "components", choices)
         self.components = components
         self.names = _NAMES[self.kind, components]
         self.dimension = len(self.names)
@@ -150,10 +169,12 @@ class TaskSpace:
         """The task's view of a frame placement: the SE3 (spatial) or (x, y[, angle]) (planar).
 
         Raises:
-            InvalidInputError: A planar task whose frame's z axis is not along the normal.
+            InvalidInputError: Not a placement, or a planar task whose frame's z axis is not
+                along the normal.
         """
+        placement = as_se3(placement, "placement")
         if self.plane is None:
-            return pin.SE3(placement)
+            return placement
         local = self.plane.actInv(placement)
         R = local.rotation
         if abs(R[2, 2] - 1.0) > _PLANE_TOLERANCE:
@@ -173,13 +194,13 @@ class TaskSpace:
         """A target pose checked: an SE3 (spatial) or an array of d values (planar)."""
         if self.plane is None:
             return as_se3(value, "target pose")
-        return as_vector(value, self.dimension, "target pose")
+        return check_magnitude(as_vector(value, self.dimension, "target pose"), "target pose")
 
     def rates(self, value: Any, name: str) -> np.ndarray:
         """Task velocity or acceleration coordinates (d,) from a target's (6,) or (d,) values."""
         if self.plane is not None:
-            return as_vector(value, self.dimension, name)
-        return self.T @ as_vector(value, 6, name)
+            return check_magnitude(as_vector(value, self.dimension, name), name)
+        return self.T @ check_magnitude(as_vector(value, 6, name), name)
 
     def error(self, data: pin.Data, target: pin.SE3 | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r"""Task error e (d,) and its Jacobian de/dq (d, n), from data holding joint Jacobians.
@@ -244,9 +265,9 @@ class TaskSpaceTrajectory:
         start_time: The instant solved first, from ``guess`` [s]; every other instant is
             reached from it by continuation in time.
         max_time_step: Largest time step of the continuation between a cached solution and
-            a new instant [s].
-        tolerance: Newton's target on max |[H; e]| [m or rad].
-        max_iterations: Newton iterations per instant.
+            a new instant [s], > 0.
+        tolerance: Newton's target on max |[H; e]| [m or rad], in (0, 1].
+        max_iterations: Newton iterations per instant, 1 .. 10000.
 
     Attributes:
         size: m, as for any trajectory of the independent coordinates.
@@ -269,12 +290,15 @@ class TaskSpaceTrajectory:
         tolerance: float = 1e-13,
         max_iterations: int = 50,
     ) -> None:
+        robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
         if isinstance(task, str):
             task = TaskSpace(robot, task, plane=plane, components=components)
-        elif task.robot is not robot:
-            raise InvalidInputError(
-                "the task belongs to another robot", name="task", received=task.robot.name
-            )
+        else:
+            as_instance(task, TaskSpace, "task", "a TaskSpace or a frame name")
+            if task.robot is not robot:
+                raise InvalidInputError(
+                    "the task belongs to another robot", name="task", received=task.robot.name
+                )
         if not callable(target):
             raise InvalidInputError(
                 "target must be a function of time returning (pose, velocity, acceleration)",
@@ -282,19 +306,20 @@ class TaskSpaceTrajectory:
                 expected="callable",
                 received=type(target).__name__,
             )
-        if not (np.isfinite(max_time_step) and max_time_step > 0):
-            raise InvalidInputError(
-                f"max_time_step must be > 0 [s], got {max_time_step}",
-                name="max_time_step",
-                expected="> 0",
-                received=max_time_step,
-            )
+        max_time_step = as_scalar(max_time_step, "max_time_step", minimum=0.0, strict=True)
         self.robot, self.task, self.target = robot, task, target
         self.size = robot.m
-        self.max_time_step = float(max_time_step)
-        self.start_time = float(start_time)
-        self.tolerance, self.max_iterations = float(tolerance), int(max_iterations)
-        self._guess = np.array(robot.home if guess is None else as_vector(guess, robot.nq, "guess"))
+        self.max_time_step = max_time_step
+        self.start_time = check_time(start_time, "start_time")
+        self.tolerance = as_scalar(tolerance, "tolerance", minimum=0.0, strict=True, maximum=1.0)
+        self.max_iterations = as_integer(
+            max_iterations, "max_iterations", minimum=1, maximum=10_000
+        )
+        self._guess = np.array(
+            robot.home
+            if guess is None
+            else check_magnitude(as_vector(guess, robot.nq, "guess"), "guess", unit="rad or m")
+        )
         self._data = robot.model.createData()
         self._times: list[float] = []
         self._cache: dict[float, TaskSpaceSample] = {}
@@ -319,8 +344,11 @@ class TaskSpaceTrajectory:
             poses: Spatial: N poses (:meth:`PoseTrajectory.from_samples`); planar: an
                 (N, d) array of task coordinates (:class:`pcontrol.SampledTrajectory`).
             boundary: The spline's end conditions (default ``"clamped"``: at rest).
-            **options: ``plane``, ``components``, ``guess``, ``max_time_step``...
+            **options: ``plane``, ``components``, ``guess``, ``start_time``,
+                ``max_time_step``, ``tolerance``, ``max_iterations`` (the constructor's);
+                any other is refused, listing these.
         """
+        check_options(options, _OPTIONS, "TaskSpaceTrajectory.from_samples")
         planar = options.get("plane") is not None or (
             isinstance(task, TaskSpace) and task.kind == "planar"
         )
@@ -331,7 +359,10 @@ class TaskSpaceTrajectory:
         return cls(robot, task, target, **options)
 
     def __repr__(self) -> str:
-        return f"TaskSpaceTrajectory({self.robot.name!r}, {self.task!r}, {self.target!r})"
+        return (
+            f"TaskSpaceTrajectory({self.robot.name!r}, {self.task!r}, size={self.size}, "
+            f"solved instants={len(self._times)})"
+        )
 
     def __call__(self, t: float) -> ReferenceSample:
         """The independent coordinates' reference at time t [s] (copies)."""
@@ -346,10 +377,10 @@ class TaskSpaceTrajectory:
             AssemblyError: The pose is unreachable (or the assembly mode cannot be kept):
                 with ``t`` [s], ``residual`` [m or rad], ``iterations`` and ``q``.
             SingularConfigurationError: The task Jacobian T J_f J is singular there.
+            InvalidInputError: t not a finite real number, or a target that is not a pose
+                with (6,) velocity and acceleration (planar: (d,) arrays).
         """
-        t = float(t)
-        if not np.isfinite(t):
-            raise InvalidInputError(f"time must be finite, got {t}", name="t", received=t)
+        t = check_time(t)
         hit = self._cache.get(t)
         if hit is not None:
             return hit
@@ -378,7 +409,16 @@ class TaskSpaceTrajectory:
     ) -> TaskSpaceSample:
         """Solve one instant from q0 (predicted along the previous solution's motion)."""
         robot, task = self.robot, self.task
-        pose, velocity, acceleration = self.target(t)
+        sample = self.target(t)
+        if not isinstance(sample, tuple) or len(sample) != 3:
+            raise InvalidInputError(
+                f"the target at t = {t:g} s must give (pose, velocity, acceleration), got "
+                f"{type(sample).__name__} {brief(sample)}",
+                name="target",
+                expected="(pose, velocity, acceleration)",
+                received=type(sample).__name__,
+            )
+        pose, velocity, acceleration = sample
         goal = task.target(pose)
         if previous is not None:
             dt = t - previous.t
@@ -400,7 +440,7 @@ class TaskSpaceTrajectory:
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         J_f = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        state0 = robot.state(q, data=data)
+        state0 = State._unchecked(robot, q, np.zeros(robot.n), data)
         J_task = task.T @ J_f @ state0.J
         cond = np.linalg.cond(J_task)
         if not cond < robot.singularity.error:
@@ -415,7 +455,7 @@ class TaskSpaceTrajectory:
             )
         theta_dot = np.linalg.solve(J_task, task.rates(velocity, "target velocity"))
         v = state0.J @ theta_dot
-        state = robot.state(q, v, data=data)
+        state = State._unchecked(robot, q, v, data)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         J_f_dot = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
         drift = task.T @ (J_f @ (state.J_dot @ theta_dot) + J_f_dot @ v)

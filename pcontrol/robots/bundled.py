@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import UnknownNameError
+from ..errors import InvalidInputError, OutputError, UnknownNameError
+from ..validation import as_text
 from .planar_legs import planar_legs_mjcf, planar_legs_urdf
 from .planar_parts import PLATFORM_OFFSET, regular_pivots
 from .planar_platform import planar_platform_mjcf, planar_platform_urdf
@@ -197,7 +198,9 @@ def bundled_description(name: str, format: str = "urdf") -> str:
 
     Raises:
         UnknownNameError: Another name or a format that robot does not ship in.
+        InvalidInputError: A name or format that is not a string.
     """
+    name, format = as_text(name, "name"), as_text(format, "format")
     if name not in _BUNDLED:
         raise UnknownNameError("robot", name, _BUNDLED, where="pcontrol.robots.bundled")
     if format not in _BUNDLED[name]:
@@ -213,13 +216,32 @@ def write_bundled(directory: str | Path) -> list[Path]:
 
     Returns:
         The paths written.
+
+    Raises:
+        InvalidInputError: Not a path.
+        OutputError: The folder cannot be created or written (the system's reason).
     """
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+    try:
+        directory = Path(directory)
+    except TypeError:
+        raise InvalidInputError(
+            f"directory must be a path, got {type(directory).__name__}",
+            name="directory",
+            expected="str or os.PathLike",
+            received=type(directory).__name__,
+        ) from None
     written = []
-    for name, formats in _BUNDLED.items():
-        for fmt in formats:
-            path = directory / f"{name}.{'urdf' if fmt == 'urdf' else 'xml'}"
-            path.write_text(bundled_description(name, fmt))
-            written.append(path)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for name, formats in _BUNDLED.items():
+            for fmt in formats:
+                path = directory / f"{name}.{'urdf' if fmt == 'urdf' else 'xml'}"
+                path.write_text(bundled_description(name, fmt))
+                written.append(path)
+    except OSError as exc:
+        raise OutputError(
+            f"cannot write the bundled robots into {directory}: {exc.strerror or exc}",
+            path=str(directory),
+            reason=exc.strerror or str(exc),
+        ) from None
     return written

@@ -18,6 +18,7 @@ Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`, :mod:`pcontr
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -27,7 +28,7 @@ import numpy as np
 
 from ..model.robot import Robot
 from ..model.urdf import SPEC_NAMESPACE
-from ..validation import as_vector
+from ..validation import as_vector, check_magnitude, check_options
 from .planar_parts import (
     Body,
     Leg,
@@ -38,11 +39,13 @@ from .planar_parts import (
     make_legs,
     merge_bodies,
     per_leg,
+    point,
     points_array,
     positive_float,
     reference_arrays,
     regular_pivots,
     rod_body,
+    text_option,
 )
 from .planar_xml import (
     MJCF_NOTE,
@@ -98,7 +101,7 @@ def _planar_legs(
 ) -> _PlanarLegs:
     pts = points_array(pivots, "pivots", 2)
     n = pts.shape[0]
-    ee = as_vector(end_effector, 2, "end_effector")
+    ee = point(end_effector, "end_effector")
     legs = make_legs(
         pts,
         np.tile(ee, (n, 1)),
@@ -112,7 +115,7 @@ def _planar_legs(
     )
     chosen = None if independent is None else legs_index(independent, n, 2, "independent")
     return _PlanarLegs(
-        name=name,
+        name=text_option(name, "name"),
         legs=legs,
         end_effector=ee,
         end_effector_mass=per_leg(
@@ -120,9 +123,11 @@ def _planar_legs(
         )[0],
         radius=positive_float(rod_radius, "rod_radius"),
         independent=() if chosen is None else tuple(f"theta{i + 1}" for i in chosen),
-        gravity=tuple(float(g) for g in as_vector(gravity, 3, "gravity")),
+        gravity=tuple(
+            float(g) for g in check_magnitude(as_vector(gravity, 3, "gravity"), "gravity")
+        ),
         reference=reference_arrays(reference_amplitude, reference_frequency, 2),
-        description=description,
+        description=text_option(description, "description", optional=True),
     )
 
 
@@ -352,8 +357,14 @@ def planar_legs(
             :func:`planar_legs_urdf`).
     """
     n = leg_count(n_legs, 2)
+    check_options(options, _URDF_OPTIONS, "planar_legs")
     options.setdefault("name", f"planar_legs_{n}")
     options.setdefault("independent", None)
+    end_effector = point(end_effector, "end_effector")
     pivots = regular_pivots(n, positive_float(radius, "radius"), end_effector, phase)
     text = planar_legs_urdf(pivots, end_effector=end_effector, **options)
     return load_urdf_text(text, options["name"], f"pcontrol.robots.planar_legs({n})")
+
+
+# the keyword options planar_legs passes on to planar_legs_urdf
+_URDF_OPTIONS = tuple(inspect.signature(planar_legs_urdf).parameters)[2:]

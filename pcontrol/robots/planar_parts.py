@@ -25,9 +25,18 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InvalidInputError, UnknownNameError
+from ..errors import InvalidInputError
 from ..model.loading import read_robot
 from ..model.robot import Robot
+from ..validation import (
+    as_integer,
+    as_real_array,
+    as_scalar,
+    as_text,
+    as_vector,
+    check_magnitude,
+    check_options,
+)
 
 __all__ = ["regular_pivots", "two_link_inverse_kinematics"]
 
@@ -70,12 +79,13 @@ def two_link_inverse_kinematics(
         positive_float(proximal_length, "proximal_length"),
         positive_float(distal_length, "distal_length"),
     )
+    elbow = as_integer(elbow, "elbow", minimum=-1, maximum=1)
     if elbow not in (1, -1):
         raise InvalidInputError(
             f"elbow must be +1 or -1, got {elbow!r}", name="elbow", expected=(1, -1), received=elbow
         )
-    a = np.asarray(pivot, dtype=float).reshape(2)
-    p = np.asarray(target, dtype=float).reshape(2)
+    a = point(pivot, "pivot")
+    p = point(target, "target")
     dx, dy = p - a
     d = math.hypot(dx, dy)
     if not (abs(l1 - l2) < d < l1 + l2):
@@ -111,11 +121,19 @@ def regular_pivots(
 
     Returns:
         (n, 2) array [m].
+
+    Raises:
+        InvalidInputError: n not an integer >= 1, a radius not > 0, malformed centre or
+            phase.
     """
+    n = as_integer(n, "n", minimum=1, maximum=10_000)
+    radius = positive_float(radius, "radius")
+    centre = point(centre, "centre")
+    phase = as_scalar(phase, "phase", minimum=-1e6, maximum=1e6)
     angles = phase + 2.0 * np.pi * np.arange(n) / n
     unit = np.column_stack([np.cos(angles), np.sin(angles)])
     unit[np.abs(unit) < 1e-15] = 0.0  # cos(pi / 2) is 6e-17: keep the files readable
-    return np.asarray(centre, dtype=float) + radius * unit
+    return centre + radius * unit
 
 
 def wrap_angle(angle: float) -> float:
@@ -125,31 +143,25 @@ def wrap_angle(angle: float) -> float:
 
 
 def positive_float(value: float, name: str) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0):
-        raise InvalidInputError(
-            f"{name} must be a finite number > 0, got {value}",
-            name=name,
-            expected="> 0",
-            received=value,
-        )
-    return value
+    """A finite real number in (0, 1e6] (a length, a mass, a radius)."""
+    return as_scalar(value, name, minimum=0.0, strict=True, maximum=1e6)
+
+
+def point(value: Any, name: str) -> np.ndarray:
+    """A planar point (2,) [m], finite, of magnitude <= 1e6."""
+    return check_magnitude(as_vector(value, 2, name), name, unit="m")
 
 
 def per_leg(
     value: Any, n: int, name: str, *, positive: bool = True, per: str = "leg"
 ) -> np.ndarray:
     """A scalar or (n,) value as an (n,) float array, checked finite (and > 0 or >= 0)."""
-    try:
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    except (TypeError, ValueError):
-        raise InvalidInputError(
-            f"{name} must be a number or one number per {per} ({n},), got {value!r}",
-            name=name,
-            expected=(n,),
-            received=np.shape(value),
-        ) from None
-    bad = ~np.isfinite(arr) | ((arr <= 0) if positive else (arr < 0))
+    if isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim):
+        arr = as_vector(value, n, name)
+    else:
+        arr = np.full(n, as_scalar(value, name))
+    check_magnitude(arr, name)
+    bad = (arr <= 0) if positive else (arr < 0)
     if np.any(bad):
         raise InvalidInputError(
             f"{name} must be finite and {'> 0' if positive else '>= 0'}, got {arr}",
@@ -161,11 +173,9 @@ def per_leg(
 
 
 def points_array(value: Any, name: str, minimum: int) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        arr = np.zeros((0,))
-    if arr.ndim != 2 or arr.shape[1] != 2 or not np.all(np.isfinite(arr)):
+    """An (N, 2) array of planar points [m], N >= minimum, finite, magnitudes <= 1e6."""
+    arr = check_magnitude(as_real_array(value, name, (0, 1, 2)), name, unit="m")
+    if arr.ndim != 2 or arr.shape[1] != 2:
         raise InvalidInputError(
             f"{name} must be an (N, 2) array of finite planar points [m], got shape "
             f"{np.shape(arr)}",
@@ -183,22 +193,36 @@ def points_array(value: Any, name: str, minimum: int) -> np.ndarray:
     return arr
 
 
+def _integers(value: Any, name: str) -> tuple[int, ...]:
+    """A list or tuple of integers (internal)."""
+    if not isinstance(value, (list, tuple, np.ndarray)):
+        raise InvalidInputError(
+            f"{name} must be a list of integers, got {type(value).__name__} {value!r:.60}",
+            name=name,
+            expected="a list of integers",
+            received=type(value).__name__,
+        )
+    return tuple(as_integer(v, name) for v in value)
+
+
 def elbow_signs(elbows: Sequence[int] | None, n: int) -> tuple[int, ...]:
+    """The elbow signs, +1 or -1 per leg (default +1 each, or (+1, -1) for two legs)."""
     if elbows is None:
         return (1, -1) if n == 2 else (1,) * n
-    out = tuple(int(e) for e in elbows)
+    out = _integers(elbows, "elbows")
     if len(out) != n or any(e not in (1, -1) for e in out):
         raise InvalidInputError(
             f"elbows must be {n} values among +1 and -1 (one per leg), got {tuple(elbows)!r}",
             name="elbows",
             expected=(n, "+1 or -1"),
-            received=tuple(elbows),
+            received=out,
         )
     return out
 
 
 def legs_index(value: Sequence[int], n: int, count: int, name: str) -> tuple[int, ...]:
-    out = tuple(int(i) for i in value)
+    """``count`` distinct leg indices in 0 .. n - 1."""
+    out = _integers(value, name)
     if len(out) != count or len(set(out)) != count or any(not 0 <= i < n for i in out):
         raise InvalidInputError(
             f"{name} must be {count} distinct leg indices in 0 .. {n - 1}, got {tuple(value)!r}",
@@ -315,25 +339,26 @@ def make_legs(
 
 
 def bind_options(function: Any, args: tuple[Any, ...], options: dict[str, Any]) -> dict[str, Any]:
-    """The full keyword arguments of ``function(*args, **options)``, defaults included."""
+    """The full keyword arguments of ``function(*args, **options)``, defaults included.
+
+    Raises:
+        InvalidInputError: An unknown option (listing the valid ones).
+    """
     signature = inspect.signature(function)
-    unknown = sorted(set(options) - set(signature.parameters))
-    if unknown:
-        raise UnknownNameError("option", unknown[0], list(signature.parameters)[len(args) :])
+    check_options(options, list(signature.parameters)[len(args) :], function.__name__)
     bound = signature.bind(*args, **options)
     bound.apply_defaults()
     return dict(bound.arguments)
 
 
 def leg_count(n_legs: Any, minimum: int) -> int:
-    if isinstance(n_legs, bool) or not isinstance(n_legs, (int, np.integer)) or n_legs < minimum:
-        raise InvalidInputError(
-            f"n_legs must be an integer >= {minimum}, got {n_legs!r}",
-            name="n_legs",
-            expected=f">= {minimum}",
-            received=n_legs,
-        )
-    return int(n_legs)
+    """A number of legs: an integer in minimum .. 64."""
+    return as_integer(n_legs, "n_legs", minimum=minimum, maximum=64)
+
+
+def text_option(value: Any, name: str, *, optional: bool = False) -> str | None:
+    """A name or description: a non-empty string (or None when optional)."""
+    return None if value is None and optional else as_text(value, name)
 
 
 def load_urdf_text(text: str, name: str, source: str, **robot_options: Any) -> Robot:

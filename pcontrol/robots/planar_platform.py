@@ -15,6 +15,7 @@ Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`, :mod:`pcontr
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,7 +26,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..model.robot import Robot
 from ..model.urdf import SPEC_NAMESPACE
-from ..validation import as_vector
+from ..validation import as_scalar, as_vector, check_magnitude, check_options
 from .planar_parts import (
     PLATFORM_OFFSET,
     Body,
@@ -41,8 +42,10 @@ from .planar_parts import (
     reference_arrays,
     regular_pivots,
     rod_body,
+    text_option,
     wrap_angle,
 )
+from .planar_parts import point as planar_point
 from .planar_xml import (
     MJCF_NOTE,
     comment_block,
@@ -113,8 +116,8 @@ def _planar_platform(
             expected=(n, 2),
             received=points.shape,
         )
-    centre = as_vector(platform_position, 2, "platform_position")
-    alpha = float(as_vector(platform_orientation, 1, "platform_orientation")[0])
+    centre = planar_point(platform_position, "platform_position")
+    alpha = as_scalar(platform_orientation, "platform_orientation", minimum=-1e6, maximum=1e6)
     rot = np.array([[math.cos(alpha), -math.sin(alpha)], [math.sin(alpha), math.cos(alpha)]])
     targets = centre + points @ rot.T
     legs = make_legs(
@@ -137,7 +140,7 @@ def _planar_platform(
     platform = Body(mass, (-c1[0], -c1[1], 0.0), inertia)
     chosen = None if independent is None else legs_index(independent, n, 3, "independent")
     return _PlanarPlatform(
-        name=name,
+        name=text_option(name, "name"),
         legs=legs,
         points=points,
         position=centre,
@@ -146,9 +149,11 @@ def _planar_platform(
         platform=platform,
         radius=positive_float(rod_radius, "rod_radius"),
         independent=() if chosen is None else tuple(f"theta{i + 1}" for i in chosen),
-        gravity=tuple(float(g) for g in as_vector(gravity, 3, "gravity")),
+        gravity=tuple(
+            float(g) for g in check_magnitude(as_vector(gravity, 3, "gravity"), "gravity")
+        ),
         reference=reference_arrays(reference_amplitude, reference_frequency, 3),
-        description=description,
+        description=text_option(description, "description", optional=True),
     )
 
 
@@ -427,6 +432,9 @@ def planar_platform(
         The robot, home pose assembled.
     """
     n = leg_count(n_legs, 3)
+    check_options(options, _URDF_OPTIONS, "planar_platform")
+    offset = as_scalar(offset, "offset", minimum=-1e6, maximum=1e6)
+    phase = as_scalar(phase, "phase", minimum=-1e6, maximum=1e6)
     options.setdefault("name", f"planar_platform_{n}")
     options.setdefault("independent", None)
     points = regular_pivots(
@@ -437,3 +445,7 @@ def planar_platform(
     )
     text = planar_platform_urdf(pivots, points, **options)
     return load_urdf_text(text, options["name"], f"pcontrol.robots.planar_platform({n})")
+
+
+# the keyword options planar_platform passes on to planar_platform_urdf
+_URDF_OPTIONS = tuple(inspect.signature(planar_platform_urdf).parameters)[3:]

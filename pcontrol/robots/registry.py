@@ -88,7 +88,9 @@ def resolve(name_or_path: str | os.PathLike[str], fmt: str | None = None) -> tup
     path = Path(text).expanduser()
     looks_like_path = path.suffix != "" or os.sep in text or (os.altsep or "/") in text
     if not looks_like_path:
-        raise UnknownNameError("robot", text, bundled, where="bundled robots")
+        raise UnknownNameError("robot", text, bundled, where="bundled robots").relocate(
+            suffix=" (name_or_path: a bundled robot's name, or a path to a .urdf or .xml file)"
+        )
     try:
         check_file(path)
     except RobotDescriptionError as exc:

@@ -45,6 +45,7 @@ import pinocchio as pin
 
 from ..errors import InvalidInputError
 from ..model.urdf import SPEC_NAMESPACE
+from ..validation import as_integer, as_scalar, as_text, as_vector, check_magnitude
 
 __all__ = [
     "StewartGeometry",
@@ -109,22 +110,19 @@ def stewart_geometry(
         InvalidInputError: An odd or too small number of legs, non-positive sizes, or legs
             too short to reach the platform.
     """
-    if n_legs < 6 or n_legs % 2:
+    n_legs = as_integer(n_legs, "n_legs", minimum=6, maximum=64)
+    if n_legs % 2:
         raise InvalidInputError(
             f"a Stewart platform here has an even number of legs >= 6 (pairs), got {n_legs}",
             name="n_legs",
             expected="even, >= 6",
             received=n_legs,
         )
-    for name, value in (
-        ("base_radius", base_radius),
-        ("platform_radius", platform_radius),
-        ("leg_length", leg_length),
-    ):
-        if not (np.isfinite(value) and value > 0):
-            raise InvalidInputError(
-                f"{name} must be > 0 [m], got {value}", name=name, expected="> 0", received=value
-            )
+    base_radius = _size(base_radius, "base_radius")
+    platform_radius = _size(platform_radius, "platform_radius")
+    leg_length = _size(leg_length, "leg_length")
+    base_separation = _angle(base_separation, "base_separation")
+    platform_separation = _angle(platform_separation, "platform_separation")
     pairs = n_legs // 2
     base, platform = [], []
     for j in range(pairs):
@@ -151,6 +149,16 @@ def stewart_geometry(
         )
     height = math.sqrt(leg_length**2 - reach**2)
     return StewartGeometry(base_points, platform_points, height, float(leg_length))
+
+
+def _size(value: float, name: str, *, zero: bool = False) -> float:
+    """A length or a mass: a finite number > 0 (>= 0 with ``zero``), at most 1e6."""
+    return as_scalar(value, name, minimum=0.0, strict=not zero, maximum=1e6)
+
+
+def _angle(value: float, name: str) -> float:
+    """An angle [rad] in [-2 pi, 2 pi]."""
+    return as_scalar(value, name, minimum=-2.0 * math.pi, maximum=2.0 * math.pi)
 
 
 # ---------------------------------------------------------------------- URDF text
@@ -302,6 +310,21 @@ def stewart_urdf(
         platform_separation=platform_separation,
         leg_length=leg_length,
     )
+    stroke = as_scalar(stroke, "stroke")
+    leg_length = geometry.leg_length
+    platform_mass = _size(platform_mass, "platform_mass")
+    platform_thickness = _size(platform_thickness, "platform_thickness")
+    cylinder_length = _size(cylinder_length, "cylinder_length")
+    cylinder_radius = _size(cylinder_radius, "cylinder_radius")
+    rod_length = _size(rod_length, "rod_length")
+    rod_radius = _size(rod_radius, "rod_radius")
+    joint_radius = _size(joint_radius, "joint_radius")
+    cylinder_mass = _size(cylinder_mass, "cylinder_mass", zero=True)
+    rod_mass = _size(rod_mass, "rod_mass", zero=True)
+    joint_mass = as_scalar(joint_mass, "joint_mass", maximum=1e6)
+    force_limit = as_scalar(force_limit, "force_limit", minimum=0.0, allow_inf=True)
+    armature = _size(armature, "armature", zero=True)
+    name = None if name is None else as_text(name, "name")
     if not (0.0 < stroke < leg_length):
         raise InvalidInputError(
             f"stroke must be in (0, leg_length) [m], got {stroke}",
@@ -309,7 +332,17 @@ def stewart_urdf(
             expected=f"(0, {leg_length})",
             received=stroke,
         )
-    independent = tuple(range(1, 7)) if independent is None else tuple(independent)
+    if independent is None:
+        independent = tuple(range(1, 7))
+    elif isinstance(independent, (list, tuple, np.ndarray)):
+        independent = tuple(as_integer(i, "independent") for i in independent)
+    else:
+        raise InvalidInputError(
+            f"independent must be six leg numbers (1-based), got {type(independent).__name__}",
+            name="independent",
+            expected=f"6 distinct in 1..{n_legs}",
+            received=type(independent).__name__,
+        )
     if (
         len(independent) != 6
         or len(set(independent)) != 6
@@ -325,16 +358,18 @@ def stewart_urdf(
     frequencies = (
         tuple(2.0 + 0.5 * i for i in range(6))
         if reference_frequencies is None
-        else tuple(reference_frequencies)
-    )
-    if len(frequencies) != 6:
-        raise InvalidInputError(
-            f"give six reference frequencies, got {len(frequencies)}",
-            name="reference_frequencies",
-            expected=6,
-            received=len(frequencies),
+        else tuple(
+            check_magnitude(
+                as_vector(reference_frequencies, 6, "reference_frequencies"),
+                "reference_frequencies",
+            )
         )
-    amplitudes = np.broadcast_to(np.asarray(reference_amplitude, dtype=float), (6,))
+    )
+    if isinstance(reference_amplitude, (list, tuple, np.ndarray)):
+        amplitudes = as_vector(reference_amplitude, 6, "reference_amplitude")
+    else:
+        amplitudes = np.full(6, as_scalar(reference_amplitude, "reference_amplitude"))
+    check_magnitude(amplitudes, "reference_amplitude")
     name = name or ("stewart" if n_legs == 6 else f"stewart_{n_legs}")
     directions = geometry.leg_directions()
     cyl_d, cyl_a = _cylinder_inertia(cylinder_mass, cylinder_radius, cylinder_length)

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError, SolverNotInstalledError
-from ..model import Robot, State
+from ..model import ClosureTolerance, Robot, State
 from ..model.mjcf_export import DEFAULT_TIMESTEP, mjcf_joints, mjcf_string
 from ..validation import as_vector
 
@@ -190,9 +190,10 @@ class MujocoPlant:
     def state(self) -> State:
         """pcontrol's :class:`~pcontrol.State` at the plant's (q, v).
 
-        The loops close only to MuJoCo's constraint softness.
+        The loops close only to MuJoCo's constraint softness: the state is not checked
+        against the robot's closure tolerance.
         """
-        return self.robot.state(self.q, self.v)
+        return self.robot.state(self.q, self.v, closure_tolerance=ClosureTolerance.ignore())
 
     # ------------------------------------------------------------------ stepping
     def apply(self, tau_a: np.ndarray | Sequence[float]) -> None:

@@ -13,9 +13,10 @@ from pcontrol.distribution import (
     QuadraticProgram,
     make_distributor,
 )
+from pcontrol.distribution.qp import known_settings
 from pcontrol.errors import (
+    InvalidInputError,
     PControlError,
-    SolverError,
     SolverNotInstalledError,
 )
 
@@ -241,8 +242,58 @@ def test_install_hints(solver, install, monkeypatch):
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
-def test_refused_settings_fail_at_construction(solver):
-    with pytest.raises(SolverError, match="refused") as info:
-        QuadraticProgram(solver, settings={"no_such_setting": 1.0})
-    assert info.value.solver == solver
-    assert info.value.settings["no_such_setting"] == 1.0
+def test_refused_settings_fail_at_construction_listing_the_valid_ones(solver, capfd):
+    with pytest.raises(InvalidInputError, match="refuses 'no_such_setting'") as info:
+        QuadraticProgram(solver, settings={"no_such_setting": 1.0, "verbose": False})
+    error = info.value
+    assert error.name == "settings"
+    assert error.solver == solver
+    assert error.received == ("no_such_setting",)  # verbose alone is accepted
+    valid = known_settings(solver)
+    if valid:
+        assert "verbose" in valid or solver == "daqp"
+        assert f"valid settings of {solver}: " in str(error)
+        assert error.expected == valid
+    else:
+        assert valid == ()
+        assert "takes no settings" in str(error)
+    assert "\n" not in str(error)  # one line
+    assert capfd.readouterr().out == ""  # what the solver printed is in the message
+
+
+def test_a_refused_setting_value_is_named_with_the_solvers_reason(capfd):
+    with pytest.raises(InvalidInputError, match="max_iter must be positive") as info:
+        QuadraticProgram("osqp", settings={"max_iter": -5})
+    assert info.value.received == ("max_iter",)
+    out = capfd.readouterr()
+    assert out.out == out.err == ""
+
+
+@pytest.mark.parametrize(
+    ("settings", "words"),
+    [
+        ("eps_abs", "must be a mapping"),
+        ([("eps_abs", 1e-6)], "must be a mapping"),
+        ({1: 2}, "must be a mapping"),
+        ({"eps_abs": float("nan")}, "not a valid setting value"),
+        ({"eps_abs": 1j}, "not a valid setting value"),
+        ({"eps_abs": None}, "not a valid setting value"),
+        ({"initvals": [0.0]}, "cannot be a setting"),
+        ({"solver": "daqp"}, "cannot be a setting"),
+    ],
+)
+def test_malformed_settings_are_refused_before_any_solve(settings, words):
+    with pytest.raises(InvalidInputError, match=words) as info:
+        QuadraticProgram("osqp", settings=settings)
+    assert info.value.name == "settings"
+
+
+def test_known_settings_are_accepted():
+    for solver in SOLVERS:
+        valid = known_settings(solver)
+        assert valid is None or isinstance(valid, tuple)
+    assert {"eps_abs", "max_iter", "polishing"} <= set(known_settings("osqp"))
+    assert known_settings("quadprog") == ()
+    assert known_settings("no_such_solver") is None
+    qp = QuadraticProgram("osqp", settings={"eps_abs": 1e-9, "max_iter": 1000})
+    assert qp.settings["eps_abs"] == 1e-9

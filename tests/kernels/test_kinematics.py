@@ -7,6 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from pcontrol import ClosureTolerance
 from pcontrol.kernels import kinematics
 from pcontrol.model.fused import kinematics_record, motions_view, placements_view
 
@@ -103,7 +104,7 @@ def test_closure_kinematics_equal_the_states(robot, rng):
         v = rng.normal(size=robot.n)
         pin.computeJointJacobiansTimeVariation(robot.model, fk.data, q, v)
         assert kinematics.closure_kinematics(fk.record, v) == 0
-        s = robot.state(q, v)
+        s = robot.state(q, v, closure_tolerance=ClosureTolerance.ignore())  # off on purpose
         for name in ("residual", "A", "A_dot", "J", "J_dot"):
             ref = getattr(s, name)
             np.testing.assert_allclose(

@@ -261,8 +261,9 @@ def test_closures_in_code_need_a_plain_file_and_both_arguments(tmp_path):
         load_robot(_plain(tmp_path), closures=[loop])
     with pytest.raises(pcontrol.InvalidInputError, match="LoopClosure"):
         load_robot(_plain(tmp_path), closures=[("loop12", "tip1")], actuated=["theta1"])
-    with pytest.raises(pcontrol.InvalidInputError, match="joint names"):
+    with pytest.raises(pcontrol.InvalidInputError, match="list of at least 1 name") as info:
         load_robot(_plain(tmp_path), closures=[loop], actuated=[1, 2])
+    assert info.value.name == "actuated"
     with pytest.raises(UnknownNameError, match="tip9"):
         load_robot(
             _plain(tmp_path),
@@ -307,9 +308,11 @@ def test_bad_arguments_are_invalid_input(tmp_path):
     for value in (None, 123, "", 1.5):
         with pytest.raises(pcontrol.InvalidInputError, match="name or a path"):
             load_robot(value)
-    with pytest.raises(pcontrol.InvalidInputError, match="valid robot options") as info:
+    with pytest.raises(pcontrol.InvalidInputError, match="valid options: format, ") as info:
         load_robot("redundant_2dof", homme=[0] * 6)
-    assert info.value.received == ["homme"]
+    assert info.value.received == ("homme",)
+    assert info.value.name == "homme"
+    assert {"home", "armature", "closure_tolerance", "variant"} <= set(info.value.expected)
     (tmp_path / "folder.urdf").mkdir()
     with pytest.raises(RobotDescriptionError, match="is a directory, not a file"):
         load_robot(tmp_path / "folder.urdf")

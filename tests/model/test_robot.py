@@ -208,8 +208,10 @@ def test_description_errors_in_code():
         Robot(model, [LoopClosure("a", "distal1", "tip1")], act)
     with pytest.raises(LoopClosureError, match="invalid rows"):
         LoopClosure("a", "tip1", "tip2", rows=("x", "w"))
-    with pytest.raises(LoopClosureError, match="unknown closure type"):
+    with pytest.raises(InvalidInputError, match="unknown closure type 'hinge'") as info:
         LoopClosure("a", "tip1", "tip2", kind="hinge")  # type: ignore[arg-type]
+    assert info.value.name == "kind"
+    assert info.value.expected == ("point", "weld")
     with pytest.raises(RobotDescriptionError, match="2 degrees of freedom"):
         Robot(model, loops, ["theta1"], home=home)
     with pytest.raises(UnknownNameError, match="joint"):

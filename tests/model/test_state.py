@@ -6,9 +6,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import pcontrol
 from pcontrol import InvalidInputError
 
 from conftest import along_manifold, assert_fd_close, central_difference, reachable_states
+
+OFF = pcontrol.ClosureTolerance.ignore()  # finite-difference steps leave the manifold
 
 
 @pytest.fixture
@@ -24,7 +27,8 @@ def test_closure_jacobian_is_the_derivative_of_the_residual(robot, states, rng):
             fd = central_difference(
                 lambda t, q0=q0, d=d: robot.residual(pin.integrate(robot.model, q0, t * d))
             )
-            assert_fd_close(fd, robot.state(q0).A @ d)
+            off = pcontrol.ClosureTolerance.ignore()  # off the manifold on purpose
+            assert_fd_close(fd, robot.state(q0, closure_tolerance=off).A @ d)
 
 
 def test_closure_jacobian_matches_pinocchio_constraint_models(robot, states):
@@ -58,7 +62,9 @@ def test_A_dot_by_finite_differences(robot, states):
     """dA/dt along the motion, off-manifold directions and along closed motions."""
     for s in states:
         fd = central_difference(
-            lambda t, s=s: robot.state(pin.integrate(robot.model, s.q, t * s.v)).A
+            lambda t, s=s: (
+                robot.state(pin.integrate(robot.model, s.q, t * s.v), closure_tolerance=OFF).A
+            )
         )
         assert_fd_close(fd, s.A_dot)
         fd_closed = central_difference(lambda t, s=s: along_manifold(s)(t).A)
@@ -118,7 +124,9 @@ def test_mass_matrix_and_coriolis(robot, states):
         assert np.array_equal(s.M, s.M.T)
         assert np.linalg.eigvalsh(s.M).min() > 0
         Mdot = central_difference(
-            lambda t, s=s: robot.state(pin.integrate(robot.model, s.q, t * s.v)).M
+            lambda t, s=s: (
+                robot.state(pin.integrate(robot.model, s.q, t * s.v), closure_tolerance=OFF).M
+            )
         )
         X = Mdot - 2 * s.C
         assert_fd_close(X, -X.T)

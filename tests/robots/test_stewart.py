@@ -417,7 +417,8 @@ def test_weld_jacobian_is_exact_off_the_manifold(dual_arm, rng):
             dual_arm.residual(pin.integrate(dual_arm.model, q, h * d))
             - dual_arm.residual(pin.integrate(dual_arm.model, q, -h * d))
         ) / (2 * h)
-        exact = dual_arm.state(q).A @ d
+        off = pcontrol.ClosureTolerance.ignore()  # 0.3 rad off the manifold on purpose
+        exact = dual_arm.state(q, closure_tolerance=off).A @ d
         assert np.abs(fd - exact).max() < 1e-8
         # while the plain LOCAL_WORLD_ALIGNED difference J2 - J1 is not dH/dq here
         lwa = pin.LOCAL_WORLD_ALIGNED
@@ -465,7 +466,8 @@ def test_a_planar_weld_keeps_three_rows(seed_robot, rng):
             robot.residual(pin.integrate(robot.model, q, h * d))
             - robot.residual(pin.integrate(robot.model, q, -h * d))
         ) / (2 * h)
-        assert np.abs(fd - robot.state(q).A @ d).max() < 1e-8
+        off = pcontrol.ClosureTolerance.ignore()  # off the manifold on purpose
+        assert np.abs(fd - robot.state(q, closure_tolerance=off).A @ d).max() < 1e-8
     solver = PinocchioConstraintSolver(robot)
     for s in reachable_states(robot, rng, count=2, spread=0.05):
         tau = s.generalized_torque(rng.uniform(-0.2, 0.2, robot.n_a))
