@@ -34,7 +34,6 @@ Subpackages, bottom to top (each imports only those below it; ``docs/architectur
 from ._version import __version__
 from .control import (
     AdaptiveHybridController,
-    ClosureTolerance,
     ComputedTorqueController,
     ContinuousController,
     ControlEvaluation,
@@ -76,6 +75,8 @@ from .errors import (
 from .identification import IdentificationResult, fourier_excitation, identify
 from .model import (
     AssemblyResult,
+    ClosureCheck,
+    ClosureTolerance,
     CompatibilityResult,
     Conditioning,
     ForwardDynamics,
@@ -90,6 +91,7 @@ from .model import (
     TaskSpace,
     TaskSpaceSample,
     TaskSpaceTrajectory,
+    check_closure,
     constraint_dynamics,
     forward_dynamics,
     link_parameters,
@@ -124,6 +126,7 @@ __all__ = [
     "AssemblyError",
     "AssemblyModeWarning",
     "AssemblyResult",
+    "ClosureCheck",
     "ClosureTolerance",
     "ClosureWarning",
     "CompatibilityResult",
@@ -183,6 +186,7 @@ __all__ = [
     "UnknownNameError",
     "__version__",
     "bundled_robots",
+    "check_closure",
     "check_reference",
     "constraint_dynamics",
     "default_parameter_bounds",

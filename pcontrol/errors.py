@@ -19,7 +19,7 @@ Tree::
     └── OutputError                    a result cannot be written (existing file, unwritable)
 
     SingularityWarning (a UserWarning)     close to a singularity
-    ClosureWarning (a UserWarning)         a measured state off the loops (controllers)
+    ClosureWarning (a UserWarning)         a state given in full coordinates is off the loops
     AssemblyModeWarning (a UserWarning)    pcontrol chose an assembly mode (no home pose given)
 
 Every error pickles with its message and attributes (``__reduce__``), so that a process
@@ -203,13 +203,12 @@ class SingularityWarning(UserWarning):
 
 
 class ClosureWarning(UserWarning):
-    """A controller was given a state off the closure manifold (above its warn tolerance).
+    """Issued when a state given in full coordinates (q, v) is off the loops.
 
-    The closure residual max |H(q)| [m or rad], or the velocity's closure error max |A v|
-    relative to max(1, max |v|), exceeds the controller's ``closure.warn``; the law used
-    the state as measured (sensor noise does this). Above ``closure.error`` the controller
-    raises an :class:`InvalidInputError` instead (``closure_policy``: see
-    :class:`pcontrol.ClosureTolerance`).
+    Its closure residual max |H(q)| or its velocity residual max |A v| exceeds the warning
+    tolerance of the robot's :class:`pcontrol.ClosureTolerance` (but not the error one).
+    A controller given such a measured state uses it as measured (sensor noise does this)
+    and warns once per run.
     """
 
 

@@ -9,7 +9,7 @@ policy, motion law, force law, redistribution, :class:`ControlOutput`), the adap
 closed-chain inverse dynamics redistributed onto the actuators (:func:`inverse_dynamics`),
 the protocol a controller implements for the simulator (:class:`Controller`,
 :class:`ContinuousController`), open-loop torques (:class:`OpenLoop`) and the checks of a
-measured state against the loops (:class:`ClosureTolerance`).
+measurement (:mod:`~pcontrol.control.measurement`).
 It may import the model and distribution layers and pcontrol's foundation modules, nothing
 above them (not the simulator).
 """
@@ -26,20 +26,17 @@ from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, Hybrid
 from .computed_torque import ComputedTorqueController
 from .force_law import ForceLaw
 from .inverse_dynamics import InverseDynamics, inverse_dynamics
-from .measurement import CLOSURE_POLICIES, ClosureTolerance
 from .open_loop import HOLD_RULES, OpenLoop
 from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 from .protocol import ContinuousController, Controller
 
 __all__ = [
-    "CLOSURE_POLICIES",
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
     "HOLD_RULES",
     "PARAMETER_GEOMETRIES",
     "SINGULARITY_POLICIES",
     "AdaptiveHybridController",
-    "ClosureTolerance",
     "ComputedTorqueController",
     "ContinuousController",
     "ControlEvaluation",

@@ -22,13 +22,12 @@ import scipy.linalg
 from ..errors import InvalidInputError
 from ..kernels import compiled
 from ..kernels.control import ADAPTIVE, clip_box
-from ..model import Robot, SingularityThresholds
+from ..model import ClosureTolerance, Robot, SingularityThresholds
 from ..model.parameters import n_parameters, parameter_scales
 from ..trajectory import Trajectory
 from ..validation import LARGEST, as_matrix, as_scalar, as_vector
 from .base import ControlOutput, HybridControllerBase
 from .force_law import ForceLaw
-from .measurement import ClosureTolerance
 from .options import as_gain
 from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 
@@ -144,10 +143,12 @@ class AdaptiveHybridController(HybridControllerBase):
         singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``
             (:data:`SINGULARITY_POLICIES`).
         closure: How far off the loops a measured (q, v) may be
-            (:class:`~pcontrol.ClosureTolerance`; default warn above 1e-6, an error above
-            1e-2 [m or rad]).
-        closure_policy: ``"warn"``, ``"raise"`` or ``"ignore"``
-            (:data:`~pcontrol.control.measurement.CLOSURE_POLICIES`).
+            (:class:`~pcontrol.ClosureTolerance`; default the robot's
+            ``closure_tolerance``: warn above 1e-6, an error above 1e-2, for the closure
+            residual [m or rad] and |A v| [m/s or rad/s]). Between the two the law uses the
+            state as measured and warns once per run (:meth:`reset`);
+            ``ClosureTolerance.ignore()`` checks nothing, ``ClosureTolerance(w, w, w, w)``
+            refuses any state beyond w.
         name: Name reported in results (default ``"adaptive_hybrid"``).
         jit: Take the fused (compiled) step (default: yes unless ``PCONTROL_NO_JIT=1``);
             False takes the plain-numpy reference path. Both give the same results to
@@ -185,7 +186,6 @@ class AdaptiveHybridController(HybridControllerBase):
         singularity: SingularityThresholds | None = None,
         singularity_policy: str = "warn",
         closure: ClosureTolerance | None = None,
-        closure_policy: str = "warn",
         name: str | None = None,
         jit: bool | None = None,
     ) -> None:
@@ -201,7 +201,6 @@ class AdaptiveHybridController(HybridControllerBase):
             singularity=singularity,
             singularity_policy=singularity_policy,
             closure=closure,
-            closure_policy=closure_policy,
             name=name,
             jit=jit,
         )

@@ -48,12 +48,12 @@ import numpy as np
 from ..distribution import DistributionProblem, damped_distribution
 from ..errors import InvalidInputError, SingularityWarning
 from ..kernels import JIT_ENABLED
-from ..model import Conditioning, Robot, SingularityThresholds, State
+from ..model import ClosureTolerance, Conditioning, Robot, SingularityThresholds, State
 from ..model.parameters import n_parameters, physical_consistency
 from ..trajectory import ReferenceSample, Trajectory
-from ..validation import LARGEST, as_choice, as_scalar, as_vector
+from ..validation import LARGEST, as_choice, as_instance, as_scalar, as_vector
 from .force_law import ForceLaw
-from .measurement import CLOSURE_POLICIES, ClosureTolerance, overflow_error, reference_sample
+from .measurement import overflow_error, reference_sample
 from .options import (
     as_gain,
     as_period,
@@ -102,7 +102,6 @@ class _Common:
     A_f: np.ndarray
     K_f: np.ndarray
     closure: ClosureTolerance
-    closure_policy: str
     data: Any = field(repr=False, default=None)
 
 
@@ -131,7 +130,6 @@ class HybridControllerBase:
         singularity: SingularityThresholds | None = None,
         singularity_policy: str = "warn",
         closure: ClosureTolerance | None = None,
-        closure_policy: str = "warn",
         name: str | None = None,
         jit: bool | None = None,
     ) -> None:
@@ -160,15 +158,8 @@ class HybridControllerBase:
                 expected="SingularityThresholds or None",
                 received=repr(singularity)[:60],
             )
-        if closure is not None and not isinstance(closure, ClosureTolerance):
-            raise InvalidInputError(
-                "closure must be a pcontrol.ClosureTolerance (or None: warn above 1e-6, an "
-                f"error above 1e-2), got {type(closure).__name__}",
-                name="closure",
-                expected="ClosureTolerance or None",
-                received=repr(closure)[:60],
-            )
-        closure_policy = as_choice(closure_policy, "closure_policy", CLOSURE_POLICIES)
+        if closure is not None:
+            as_instance(closure, ClosureTolerance, "closure", "a pcontrol.ClosureTolerance or None")
         period = as_period(period)
         size = getattr(trajectory, "size", None)
         if not callable(trajectory) or size != robot.m:
@@ -196,8 +187,7 @@ class HybridControllerBase:
             force_law=force_law,
             A_f=A_f,
             K_f=K_f,
-            closure=closure or ClosureTolerance(),
-            closure_policy=closure_policy,
+            closure=robot.closure_tolerance if closure is None else closure,
             data=robot.model.createData(),
         )
         self._p0 = as_vector(parameters, n_parameters(robot.model), "parameters", magnitude=LARGEST)
@@ -253,13 +243,8 @@ class HybridControllerBase:
 
     @property
     def closure(self) -> ClosureTolerance:
-        """How far off the loops a measured state may be (with :attr:`closure_policy`)."""
+        """How far off the loops a measured state may be (default the robot's)."""
         return self.cfg.closure
-
-    @property
-    def closure_policy(self) -> str:
-        """What a state off the loops does: ``"warn"``, ``"raise"`` or ``"ignore"``."""
-        return self.cfg.closure_policy
 
     @property
     def internal_state(self) -> np.ndarray:
@@ -278,7 +263,7 @@ class HybridControllerBase:
     def reset(self) -> None:
         """Back to the initial estimates and a zero force filter; clears warm starts.
 
-        A new run: a state off the loops is reported again (see :attr:`closure_policy`).
+        A new run: a state off the loops is reported again (see :attr:`closure`).
         """
         self._x = self._x0.copy()
         self._closure_warned = False
@@ -300,10 +285,12 @@ class HybridControllerBase:
         """One sampled control step: torques now, internal states advanced by one period.
 
         The measurement is checked: t a real number, q, v and the force of their shapes,
-        finite and at most 1e150 in magnitude, (q, v) on the loops as the closure policy
-        says (:attr:`closure`, :attr:`closure_policy`). The law's results are checked too:
-        when they overflow (a measurement far beyond any physical value) the step raises
-        and the internal state is left as it was; torques are never NaN.
+        finite and at most 1e150 in magnitude, (q, v) on the loops
+        within :attr:`closure` (above its warning thresholds a
+        :class:`~pcontrol.ClosureWarning` once per run, above its error thresholds an
+        error). The law's results are checked too: when they overflow (a measurement far
+        beyond any physical value) the step raises and the internal state is left as it
+        was; torques are never NaN.
 
         Args:
             t: Time [s] (selects the reference sample).
@@ -330,12 +317,11 @@ class HybridControllerBase:
                 if out is not None:
                     return out
         t, q, v, force = self._measurement(t, q, v, force)
-        state = self.cfg.robot.state(q, v, data=self.cfg.data)
+        state = State._unchecked(self.cfg.robot, q, v, self.cfg.data)  # checked just below
         self._check_closure(
             t,
             float(np.abs(state.residual).max(initial=0.0)),
             float(np.abs(state.velocity_residual).max(initial=0.0)),
-            float(np.abs(v).max(initial=0.0)),
         )
         evaluation = self._evaluate(t, state, force, self._x)
         x_next = self._x + self.cfg.period * evaluation.x_dot
@@ -354,23 +340,29 @@ class HybridControllerBase:
             force = as_vector(force, robot.k, "force", magnitude=LARGEST)
         return t, q, v, force
 
-    def _check_closure(self, t: float, residual: float, velocity: float, speed: float) -> None:
-        """Apply the closure policy to a measured state's closure errors (both paths)."""
-        cfg = self.cfg
-        if cfg.closure_policy == "ignore":
+    def _check_closure(
+        self, t: float, residual: float, velocity: float, stacklevel: int = 4
+    ) -> None:
+        """A measured state's closure and velocity residuals against :attr:`closure`.
+
+        Both paths call it. Below the warning thresholds nothing happens; between them and
+        the error thresholds a :class:`~pcontrol.ClosureWarning` is issued once per run
+        (sensor noise would repeat it at every step); above, an InvalidInputError.
+        ``stacklevel`` points the warning at the caller of ``step``.
+        """
+        tol = self.cfg.closure
+        if residual <= tol.warn and velocity <= tol.velocity_warn:
             return
-        tol = cfg.closure
-        if residual <= tol.warn and velocity <= tol.warn * max(1.0, speed):
+        within = residual <= tol.error and velocity <= tol.velocity_error  # NaN: False
+        if within and self._closure_warned:
             return
-        self._closure_warned = tol.check(
-            cfg.closure_policy,
+        tol.check(
             residual,
             velocity,
-            speed,
-            f"controller {self.name!r}",
-            t,
-            self._closure_warned,
+            f"controller {self.name!r} at t = {t:.6g} s (warned once per run)",
+            stacklevel=stacklevel,
         )
+        self._closure_warned = True
 
     def _overflow(self, q, v, force) -> InvalidInputError:
         """The error of a step whose law overflowed (the internal state is kept)."""

@@ -12,11 +12,10 @@ from typing import Any
 import numpy as np
 
 from ..kernels.control import COMPUTED_TORQUE
-from ..model import Robot, SingularityThresholds
+from ..model import ClosureTolerance, Robot, SingularityThresholds
 from ..trajectory import Trajectory
 from .base import HybridControllerBase
 from .force_law import ForceLaw
-from .measurement import ClosureTolerance
 from .options import as_gain
 
 __all__ = ["ComputedTorqueController"]
@@ -47,8 +46,7 @@ class ComputedTorqueController(HybridControllerBase):
         singularity: Thresholds (default the robot's).
         singularity_policy: ``"warn"``, ``"raise"``, ``"damped"`` or ``"ignore"``.
         closure: How far off the loops a measured (q, v) may be
-            (:class:`~pcontrol.ClosureTolerance`).
-        closure_policy: ``"warn"``, ``"raise"`` or ``"ignore"``.
+            (:class:`~pcontrol.ClosureTolerance`; default the robot's).
         name: Name reported in results (default ``"computed_torque"``).
         jit: Take the fused (compiled) step (default: yes unless ``PCONTROL_NO_JIT=1``).
 
@@ -76,7 +74,6 @@ class ComputedTorqueController(HybridControllerBase):
         singularity: SingularityThresholds | None = None,
         singularity_policy: str = "warn",
         closure: ClosureTolerance | None = None,
-        closure_policy: str = "warn",
         name: str | None = None,
         jit: bool | None = None,
     ) -> None:
@@ -92,7 +89,6 @@ class ComputedTorqueController(HybridControllerBase):
             singularity=singularity,
             singularity_policy=singularity_policy,
             closure=closure,
-            closure_policy=closure_policy,
             name=name,
             jit=jit,
         )

@@ -7,7 +7,7 @@ A :class:`FusedStep` belongs to one controller and owns every buffer its step ne
    float arrays of the right shapes, and finite and at most 1e150 in magnitude in the
    first kernel (when they are not, the reference path's validation runs and raises its
    error); the kernel measures the closure errors of (q, v), which the controller's
-   closure policy judges when they exceed its tolerance;
+   closure tolerance judges when they exceed its tolerance;
 2. ``pin.computeJointJacobiansTimeVariation`` at (q, v), then
    :func:`~pcontrol.kernels.control.prepare`: kinematics, conditioning, force filter,
    the motion law up to the regressor;
@@ -253,11 +253,10 @@ class FusedStep:
         )
         thresholds = cfg.thresholds
         self._warn = float(thresholds.warn)
-        # the closure policy: the kernel's measures are compared here (cheap), the policy
-        # applied by the controller when a state is off the loops
-        self._closure_warn = (
-            math.inf if controller.closure_policy == "ignore" else float(controller.closure.warn)
-        )
+        # the closure tolerance: the kernel's measures are compared here (cheap), the
+        # controller decides when a state is off the loops
+        self._closure_warn = float(controller.closure.warn)
+        self._velocity_warn = float(controller.closure.velocity_warn)
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
 
     # ------------------------------------------------------------------ the step
@@ -317,10 +316,8 @@ class FusedStep:
                 flags, t, q, v, force_arr, ref, (position, velocity, acceleration), x_given
             )
         cond = self.cond
-        if not (
-            cond[2] <= self._closure_warn and cond[3] <= self._closure_warn * max(1.0, cond[4])
-        ):
-            ctrl._check_closure(t, float(cond[2]), float(cond[3]), float(cond[4]))
+        if not (cond[2] <= self._closure_warn and cond[3] <= self._velocity_warn):
+            ctrl._check_closure(t, float(cond[2]), float(cond[3]), stacklevel=6)
         conditioning = self._policy()
         if conditioning is False:
             return None  # damped near a singularity: the reference path

@@ -5,8 +5,9 @@ Each loop samples the plant at the controller's instants, asks the controller fo
 of the wrong shape or outside the limits, stop the run as ``controller_error``),
 logs the instant and integrates the period with the torques held and the external
 wrenches evaluated at every stage. A failure of the plant stops the run too
-(:meth:`SimulationLoops._stopped`: ``left_workspace``, ``non_finite``, ``plant_error``):
-the samples logged so far are kept (:mod:`pcontrol.simulation.termination`).
+(:meth:`SimulationLoops._stopped`: ``left_workspace``, ``non_finite`` (a state not
+finite or beyond :data:`~pcontrol.validation.MAX_MAGNITUDE`), ``plant_error``): the
+samples logged so far are kept (:mod:`pcontrol.simulation.termination`).
 
 The compiled loops (``_run_reduced_compiled``, ``_run_constraint_compiled``,
 ``_run_continuous_compiled``) evaluate the same sequence as the reference loops
@@ -24,11 +25,12 @@ from typing import Any
 import numpy as np
 
 from ..control import AdaptiveHybridController, ControlOutput, HybridControllerBase
-from ..errors import AssemblyError, PControlError, SingularConfigurationError
-from ..model import PinocchioConstraintSolver, forward_dynamics
+from ..errors import PControlError
+from ..model import ClosureTolerance, PinocchioConstraintSolver, forward_dynamics
+from ..validation import MAX_MAGNITUDE
 from .integrators import rk4
 from .plants import ConstraintPlant, ReducedPlant
-from .termination import RunStopped, Termination
+from .termination import RunStopped, Termination, plant_failure
 
 __all__ = ["LEFT_WORKSPACE_RESIDUAL", "SimulationLoops"]
 
@@ -37,6 +39,7 @@ LEFT_WORKSPACE_RESIDUAL = 1e-3
 constraint-dynamics and MuJoCo plants) has left the closed chain's workspace."""
 
 _ROUNDING = 1e-12  # torque excess over a limit, relative to max(1, |limit|), taken as rounding
+UNCHECKED = ClosureTolerance.ignore()  # the plants' own states: their loop gap is logged
 
 
 class Multipliers:
@@ -121,36 +124,12 @@ class SimulationLoops:
 
     def _stopped(self, exc: BaseException, state: Any) -> RunStopped:
         """A plant failure as a stop: left_workspace, non_finite or plant_error."""
-        t = self._now
-        values = [np.asarray(x, dtype=float) for x in state]
-        if not all(np.all(np.isfinite(x)) for x in values):
-            return RunStopped(
-                Termination(
-                    "non_finite",
-                    f"the plant's state is not finite while integrating to t = {t:.6g} s "
-                    f"({type(exc).__name__}: {exc})",
-                    t,
-                    type(exc).__name__,
-                )
-            )
-        reason = (
-            "left_workspace"
-            if isinstance(exc, (AssemblyError, SingularConfigurationError))
-            else "plant_error"
-        )
-        return RunStopped(
-            Termination(
-                reason,
-                f"integrating to t = {t:.6g} s: {type(exc).__name__}: {exc}",
-                t,
-                type(exc).__name__,
-            )
-        )
+        return RunStopped(plant_failure(exc, state, self._now))
 
     def _check_finite(self, t: float, *state: np.ndarray) -> None:
         """Stop as non_finite when the plant's state (or a stage's) is not finite."""
         for x in state:
-            if not np.all(np.isfinite(x)):
+            if not np.all(np.abs(x) <= MAX_MAGNITUDE):  # NaN fails too
                 raise RunStopped(
                     Termination(
                         "non_finite",
@@ -384,7 +363,7 @@ class SimulationLoops:
                 self._now = t
                 q, v = y[:nq], y[nq:]
                 try:
-                    state = plant.state(q, v)
+                    state = plant.state(q, v, closure_tolerance=UNCHECKED)
                     residual = float(np.abs(state.residual).max(initial=0.0))
                     self._closure_max = max(self._closure_max, residual)
                     self._check_closed(t, residual, float(np.linalg.det(state.A[:, idx_d])), det0)
@@ -484,7 +463,8 @@ class SimulationLoops:
             if isinstance(ctrl, HybridControllerBase):
                 ev = ctrl.evaluate_compiled(t, q, v, force, x)
             if ev is None:
-                reference = ctrl.evaluate(t, ctrl.robot.state(q.copy(), v.copy()), force, x)
+                measured = ctrl.robot.state(q.copy(), v.copy(), closure_tolerance=UNCHECKED)
+                reference = ctrl.evaluate(t, measured, force, x)
                 ev = (self._checked_output(reference.output, t), reference.x_dot)
         except (Warning, RunStopped):
             raise
@@ -569,7 +549,7 @@ class SimulationLoops:
                     t = k * period
                     self._now = t
                     q, v = plant.q, plant.v
-                    measured = robot.state(q, v)
+                    measured = robot.state(q, v, closure_tolerance=UNCHECKED)
                     residual = float(np.abs(measured.residual).max(initial=0.0))
                     self._closure_max = max(self._closure_max, residual)
                     self._check_closed(

@@ -5,7 +5,7 @@ or the controller raises, :meth:`pcontrol.Simulator.run` stops and returns the s
 logged so far, with a :class:`Termination` saying why and when
 (:data:`TERMINATIONS`), in the result, in ``metrics()`` and in saved runs.
 
-Imports: nothing of pcontrol.
+Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`.
 """
 
 from __future__ import annotations
@@ -14,7 +14,12 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["TERMINATIONS", "RunStopped", "Termination"]
+import numpy as np
+
+from ..errors import AssemblyError, SingularConfigurationError
+from ..validation import MAX_MAGNITUDE
+
+__all__ = ["TERMINATIONS", "RunStopped", "Termination", "plant_failure"]
 
 TERMINATIONS = (
     "completed",
@@ -34,7 +39,8 @@ TERMINATIONS = (
 * ``"controller_error"``: ``controller.step`` raised (any exception but a warning turned
   into an error), or returned torques that are not finite, of the wrong shape or outside
   the limits;
-* ``"non_finite"``: the plant's state became NaN or infinite;
+* ``"non_finite"``: the plant's state became NaN, infinite or beyond 1e6 (no arithmetic
+  on it means anything, :data:`pcontrol.validation.MAX_MAGNITUDE`);
 * ``"plant_error"``: the plant failed otherwise (a :class:`~pcontrol.PControlError` or a
   linear-algebra error of its dynamics).
 """
@@ -96,3 +102,36 @@ class RunStopped(Exception):  # noqa: N818 - a signal that stops a loop, never r
     def __init__(self, termination: Termination) -> None:
         super().__init__(str(termination))
         self.termination = termination
+
+
+def plant_failure(exc: BaseException, state: Any, t: float) -> Termination:
+    """How a plant's failure while integrating to t ends the run.
+
+    Args:
+        exc: What the plant raised.
+        state: The arrays of the plant's state at the failure (q, v or a stage's).
+        t: The end of the period being integrated [s].
+
+    Returns:
+        ``non_finite`` when a state entry is NaN, infinite or beyond
+        :data:`~pcontrol.validation.MAX_MAGNITUDE` (whatever was raised about it),
+        ``left_workspace`` for an assembly failure or an exactly singular A_d, otherwise
+        ``plant_error``; the message names the exception.
+    """
+    error = type(exc).__name__
+    values = [np.asarray(x, dtype=float) for x in state]
+    if not all(np.all(np.abs(x) <= MAX_MAGNITUDE) for x in values):  # NaN fails too
+        return Termination(
+            "non_finite",
+            f"the plant's state is not finite (or beyond {MAX_MAGNITUDE:g}) while "
+            f"integrating to t = {t:.6g} s ({error}: {exc})",
+            t,
+            error,
+        )
+    workspace = isinstance(exc, (AssemblyError, SingularConfigurationError))
+    return Termination(
+        "left_workspace" if workspace else "plant_error",
+        f"integrating to t = {t:.6g} s: {error}: {exc}",
+        t,
+        error,
+    )

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 
+import pcontrol
 from pcontrol import SimulationResult
 from pcontrol.apps.cli import main
-from pcontrol.apps.paper import CONTROLLER_ROLES, PaperScenario
+from pcontrol.apps.paper import CONTROLLER_ROLES, FORCE_TRACKING, PaperScenario
 
 FIGURES = (
     "fig3_theta1.png",
@@ -44,7 +45,8 @@ def test_reproduce_end_to_end(tmp_path, capsys):
     metrics = json.loads((out / "metrics.json").read_text())
     runs = metrics["runs"]
     assert [(r["controller"], r["distribution"]) for r in runs] == PaperScenario().runs()
-    assert {r["controller"] for r in runs} == set(CONTROLLER_ROLES)
+    assert {r["controller"] for r in runs} == {*CONTROLLER_ROLES, FORCE_TRACKING}
+    assert metrics["provenance"]["pcontrol"] == pcontrol.__version__
     assert {r["distribution"] for r in runs} == {"min_norm", "qp", "exact_bounded"}
     for r in runs:
         assert len(r["rms_error_rad"]) == 2
@@ -88,7 +90,7 @@ def test_reproduce_options(tmp_path):
     assert code == 0
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["scenario"]["variant"] == "vertical"
-    assert [r["distribution"] for r in metrics["runs"]] == ["qp"] * 4
+    assert [r["distribution"] for r in metrics["runs"]] == ["qp"] * 5
 
 
 def test_a_run_that_leaves_the_workspace_is_reported_and_the_others_go_on(tmp_path, capsys):
@@ -110,17 +112,18 @@ def test_a_run_that_leaves_the_workspace_is_reported_and_the_others_go_on(tmp_pa
     ]
     assert main(argv) == 0
     table = capsys.readouterr().out
-    rows = {line.split()[0]: line for line in table.splitlines()[2:6]}
-    assert rows["non_adaptive"].endswith("left_workspace at 3.36 s")
-    assert rows["adaptive_hybrid"].endswith("completed")
+    rows = {line.split()[0]: line for line in table.splitlines()[2:7]}
     runs = {r["controller"]: r for r in json.loads((out / "metrics.json").read_text())["runs"]}
     stopped = runs["non_adaptive"]["termination"]
     assert stopped["reason"] == "left_workspace"
     assert stopped["error"] == "AssemblyError"
-    assert 3.3 < stopped["time_s"] < 3.4
-    assert runs["non_adaptive"]["samples"] == 337  # t = 0 .. 3.36 s
+    assert 3.3 < stopped["time_s"] < 3.4  # where the plant leaves (chaotic to rounding)
+    assert rows["non_adaptive"].endswith(f"left_workspace at {stopped['time_s']:.2f} s")
+    assert rows["adaptive_hybrid"].endswith("completed")
     assert runs["adaptive_hybrid"]["termination"]["reason"] == "completed"
-    assert runs["adaptive_hybrid"]["samples"] == 361
+    assert runs["adaptive_hybrid"]["samples"] == 361  # t = 0 .. 3.6 s
     saved = SimulationResult.load(out / "runs" / "non_adaptive-exact_bounded.npz")
     assert saved.termination.reason == "left_workspace"
-    assert saved.t.size == 337
+    # every sample up to the instant the plant could not be assembled, which is not logged
+    assert runs["non_adaptive"]["samples"] == saved.t.size
+    assert saved.t[-1] < stopped["time_s"] <= saved.t[-1] + 0.01 + 1e-12

@@ -100,7 +100,7 @@ def test_computed_torque_step_equals_the_reference(robot, rng):
     def make(**kw):
         return ComputedTorqueController(robot, traj, robot.parameters, **kw)
 
-    with pytest.warns(ClosureWarning, match="off the loops"):  # once per controller
+    with pytest.warns(ClosureWarning, match="not tangent to the loops"):  # once per run
         both(make, steps)
 
 

@@ -208,10 +208,12 @@ def test_description_errors_in_code():
         Robot(model, [LoopClosure("a", "distal1", "tip1")], act)
     with pytest.raises(LoopClosureError, match="invalid rows"):
         LoopClosure("a", "tip1", "tip2", rows=("x", "w"))
-    with pytest.raises(LoopClosureError, match="unknown closure type"):
+    with pytest.raises(InvalidInputError, match="unknown closure type 'hinge'") as info:
         LoopClosure("a", "tip1", "tip2", kind="hinge")  # type: ignore[arg-type]
-    with pytest.raises(RobotDescriptionError, match="2 degrees of freedom"):
-        Robot(model, loops, ["theta1"], home=home)
+    assert info.value.name == "kind"
+    assert info.value.expected == ("point", "weld")
+    under = Robot(model, loops, ["theta1"], home=home)  # under-actuated: a valid robot
+    assert (under.n_a, under.m, under.r) == (1, 2, -1)
     with pytest.raises(UnknownNameError, match="joint"):
         Robot(model, loops, ["theta1", "bogus"], home=home)
     with pytest.raises(RobotDescriptionError, match="needs m distinct"):
