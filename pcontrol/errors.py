@@ -207,6 +207,8 @@ class ClosureWarning(UserWarning):
 
     Its closure residual max |H(q)| or its velocity residual max |A v| exceeds the warning
     tolerance of the robot's :class:`pcontrol.ClosureTolerance` (but not the error one).
+    A controller given such a measured state uses it as measured (sensor noise does this)
+    and warns once per run.
     """
 
 

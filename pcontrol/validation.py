@@ -8,7 +8,13 @@ what was expected (``expected``) and what came (``received``).
 Rules common to all of them: ``None`` is refused unless the caller allows it (where a
 docstring says what ``None`` means); numbers are real (complex values, booleans and text
 are refused, even text that looks like a number); NaN is always refused, infinities
-unless allowed.
+unless allowed. ``magnitude=`` (vectors and matrices) or ``maximum=`` (scalars) bounds
+a value's size, through one check (:func:`check_magnitude`). pcontrol uses two bounds:
+:data:`MAX_MAGNITUDE` (1e6) for coordinate-like quantities (positions, velocities,
+frequencies, gravity), beyond which the arithmetic loses its meaning, and :data:`LARGEST`
+(1e150) for quantities that are squared or multiplied on the way (gains, weights,
+torques, forces): beyond it a square overflows double precision (about 1.8e308), so no
+norm, energy or least-squares problem of the value is finite.
 
 Imports: numpy, :mod:`pcontrol.errors`.
 """
@@ -25,6 +31,7 @@ import numpy as np
 from .errors import InvalidInputError
 
 __all__ = [
+    "LARGEST",
     "MAX_MAGNITUDE",
     "as_choice",
     "as_flag",
@@ -42,6 +49,12 @@ __all__ = [
     "check_magnitude",
     "check_options",
 ]
+
+LARGEST = 1e150
+"""The largest magnitude accepted where a value gets squared (its square stays finite).
+
+Gains, weights, torques, forces, parameters: beyond it a square overflows double precision
+(about 1.8e308), so no norm, energy or least-squares problem of the value is finite."""
 
 MAX_MAGNITUDE = 1e6
 """Largest magnitude accepted for a coordinate-like quantity (``check_magnitude``).
@@ -267,7 +280,14 @@ def check_options(options: Mapping[str, Any], valid: Iterable[str], where: str) 
         )
 
 
-def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> np.ndarray:
+def as_vector(
+    value: Any,
+    size: int,
+    name: str,
+    *,
+    allow_inf: bool = False,
+    magnitude: float | None = None,
+) -> np.ndarray:
     """Convert ``value`` to a float vector of shape (size,), checking it.
 
     A scalar is accepted for ``size == 1``.
@@ -277,10 +297,13 @@ def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> n
         size: Expected length.
         name: Name used in error messages.
         allow_inf: Accept +-inf (never NaN).
+        magnitude: Largest absolute value of a finite entry (e.g. :data:`LARGEST`);
+            default no bound.
 
     Raises:
-        InvalidInputError: None, non-numeric (text, booleans, complex), wrong shape, NaN, or
-            inf when not allowed; the error carries ``name``, ``expected`` and ``received``.
+        InvalidInputError: None, non-numeric (text, booleans, complex), wrong shape, NaN,
+            inf when not allowed, or an entry beyond ``magnitude``; the error carries
+            ``name``, ``expected`` and ``received``.
     """
     arr = _real_array(value, name, f"a real vector of shape ({size},)")
     if arr.ndim == 0 and size == 1:
@@ -293,16 +316,27 @@ def as_vector(value: Any, size: int, name: str, *, allow_inf: bool = False) -> n
             received=arr.shape,
         )
     _check_finite(arr, name, allow_inf)
+    _check_magnitude(arr, name, magnitude)
     return arr
 
 
-def as_matrix(value: Any, shape: tuple[int, int], name: str) -> np.ndarray:
+def as_matrix(
+    value: Any, shape: tuple[int, int], name: str, *, magnitude: float | None = None
+) -> np.ndarray:
     """Convert ``value`` to a finite float matrix of the given shape.
 
     A scalar is read as that scalar times the identity, a vector as a diagonal.
 
+    Args:
+        value: Array-like input.
+        shape: Expected shape.
+        name: Name used in error messages.
+        magnitude: Largest absolute value of an entry (e.g. :data:`LARGEST`); default no
+            bound.
+
     Raises:
-        InvalidInputError: None, non-numeric, wrong shape or non-finite entries.
+        InvalidInputError: None, non-numeric, wrong shape, non-finite entries, or an entry
+            beyond ``magnitude``.
     """
     arr = _real_array(value, name, f"a real matrix of shape {shape}")
     if arr.ndim == 0 and shape[0] == shape[1]:
@@ -318,20 +352,32 @@ def as_matrix(value: Any, shape: tuple[int, int], name: str) -> np.ndarray:
             received=arr.shape,
         )
     _check_finite(arr, name, False)
+    _check_magnitude(arr, name, magnitude)
     return arr
 
 
-def as_spd(value: Any, size: int, name: str, *, semi: bool = False) -> np.ndarray:
+def as_spd(
+    value: Any, size: int, name: str, *, semi: bool = False, magnitude: float | None = None
+) -> np.ndarray:
     """A symmetric positive definite (or semi-definite) matrix, checked.
 
     A scalar is read as that scalar times the identity, a vector as a diagonal.
     Asymmetry up to 1e-10 (relative) is rounding: the matrix is symmetrised.
 
+    Args:
+        value: Array-like input.
+        size: Its size (size, size).
+        name: Name used in error messages.
+        semi: Accept positive semi-definite matrices.
+        magnitude: Largest absolute value of an entry (e.g. :data:`LARGEST`); default no
+            bound.
+
     Raises:
-        InvalidInputError: Wrong shape, non-finite, not symmetric, or not positive
-            (semi-)definite; the error carries ``name``, ``expected`` and ``received``.
+        InvalidInputError: Wrong shape, non-finite, an entry beyond ``magnitude``, not
+            symmetric, or not positive (semi-)definite; the error carries ``name``,
+            ``expected`` and ``received``.
     """
-    mat = as_matrix(value, (size, size), name)
+    mat = as_matrix(value, (size, size), name, magnitude=magnitude)
     asym = float(np.abs(mat - mat.T).max(initial=0.0))
     if asym > 1e-10 * max(1.0, float(np.abs(mat).max(initial=0.0))):
         raise InvalidInputError(
@@ -364,6 +410,15 @@ def _check_finite(arr: np.ndarray, name: str, allow_inf: bool) -> None:
             expected="finite values",
             received=arr,
         )
+
+
+def _check_magnitude(arr: np.ndarray, name: str, magnitude: float | None) -> None:
+    """The ``magnitude=`` bound of :func:`as_vector` and :func:`as_matrix` (None: none).
+
+    Infinities were allowed or refused before, so only finite entries are compared.
+    """
+    if magnitude is not None:
+        check_magnitude(np.where(np.isfinite(arr), arr, 0.0), name, magnitude)
 
 
 def check_magnitude(

@@ -145,7 +145,7 @@ class RobotDescription:
 
     @property
     def r(self) -> int:
-        """Degree of redundancy, ``n_a - m``."""
+        """Degree of redundancy, ``n_a - m`` (negative for an under-actuated mechanism)."""
         return self.n_a - self._m
 
     @property

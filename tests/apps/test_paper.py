@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pcontrol
+from pcontrol import SimulationResult
 from pcontrol.apps.cli import main
 from pcontrol.apps.paper import CONTROLLER_ROLES, FORCE_TRACKING, PaperScenario
 
@@ -90,3 +91,39 @@ def test_reproduce_options(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["scenario"]["variant"] == "vertical"
     assert [r["distribution"] for r in metrics["runs"]] == ["qp"] * 5
+
+
+def test_a_run_that_leaves_the_workspace_is_reported_and_the_others_go_on(tmp_path, capsys):
+    """At 0.3 N m the non-adaptive baseline leaves the workspace at 3.4 s: its row says so,
+    metrics.json has its termination and its partial run, the other runs complete."""
+    out = tmp_path / "results"
+    argv = [
+        "reproduce",
+        "--out",
+        str(out),
+        "--torque-limit",
+        "0.3",
+        "--distribution",
+        "exact_bounded",
+        "--duration",
+        "3.6",
+        "--no-progress",
+        "--no-figures",
+    ]
+    assert main(argv) == 0
+    table = capsys.readouterr().out
+    rows = {line.split()[0]: line for line in table.splitlines()[2:7]}
+    runs = {r["controller"]: r for r in json.loads((out / "metrics.json").read_text())["runs"]}
+    stopped = runs["non_adaptive"]["termination"]
+    assert stopped["reason"] == "left_workspace"
+    assert stopped["error"] == "AssemblyError"
+    assert 3.3 < stopped["time_s"] < 3.4  # where the plant leaves (chaotic to rounding)
+    assert rows["non_adaptive"].endswith(f"left_workspace at {stopped['time_s']:.2f} s")
+    assert rows["adaptive_hybrid"].endswith("completed")
+    assert runs["adaptive_hybrid"]["termination"]["reason"] == "completed"
+    assert runs["adaptive_hybrid"]["samples"] == 361  # t = 0 .. 3.6 s
+    saved = SimulationResult.load(out / "runs" / "non_adaptive-exact_bounded.npz")
+    assert saved.termination.reason == "left_workspace"
+    # every sample up to the instant the plant could not be assembled, which is not logged
+    assert runs["non_adaptive"]["samples"] == saved.t.size
+    assert saved.t[-1] < stopped["time_s"] <= saved.t[-1] + 0.01 + 1e-12

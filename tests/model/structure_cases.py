@@ -313,12 +313,6 @@ def structure_cases() -> list[Case]:
             ("cannot close",),
         ),
         (
-            "too-few-actuators",
-            '<pcontrol:actuator joint="theta2" effort="1.0" armature="0.002"/>\n    <pcontrol:actuator joint="theta3" effort="1.0" armature="0.002"/>',
-            "",
-            ("1 actuators for 2 degrees of freedom",),
-        ),
-        (
             "independent-count",
             'joints="theta1 theta2"',
             'joints="theta1"',

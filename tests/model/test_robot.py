@@ -212,8 +212,8 @@ def test_description_errors_in_code():
         LoopClosure("a", "tip1", "tip2", kind="hinge")  # type: ignore[arg-type]
     assert info.value.name == "kind"
     assert info.value.expected == ("point", "weld")
-    with pytest.raises(RobotDescriptionError, match="2 degrees of freedom"):
-        Robot(model, loops, ["theta1"], home=home)
+    under = Robot(model, loops, ["theta1"], home=home)  # under-actuated: a valid robot
+    assert (under.n_a, under.m, under.r) == (1, 2, -1)
     with pytest.raises(UnknownNameError, match="joint"):
         Robot(model, loops, ["theta1", "bogus"], home=home)
     with pytest.raises(RobotDescriptionError, match="needs m distinct"):

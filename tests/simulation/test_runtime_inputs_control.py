@@ -8,6 +8,7 @@ expected failures: the list only shrinks).
 
 from __future__ import annotations
 
+import importlib.util
 from typing import Any
 
 import numpy as np
@@ -104,13 +105,141 @@ ENTRIES: list[Entry] = [
     Entry("Simulator.run:theta0", lambda x: _run(theta0=x), M),
 ]
 
+WORKER = _ctrl()  # for the entry points that change a controller's state
+X0 = CONTROLLER.internal_state
+OUT = CONTROLLER.step(0.0, Q, V)
+TAU = np.array([0.1, -0.1, 0.05])
+RESULT = pcontrol.Simulator(ROBOT, _ctrl(period=0.01)).run(0.02)
+HAS_MUJOCO = importlib.util.find_spec("mujoco") is not None
+
+
+def _evaluate(**kw: Any) -> Any:
+    args = {"t": 0.0, "state": STATE, "force": None, "x": X0, **kw}
+    return CONTROLLER.evaluate(args["t"], args["state"], args["force"], args["x"])
+
+
+def _set_internal_state(x: Any) -> Any:
+    WORKER.internal_state = x
+    return WORKER.internal_state
+
+
+def _open_loop(**kw: Any) -> Any:
+    ctrl = pcontrol.OpenLoop(ROBOT, **kw)
+    return ctrl.step(0.0, Q, V)
+
+
+def _wrench_run(wrench: Any) -> Any:
+    sim = pcontrol.Simulator(ROBOT, _ctrl(period=0.01), wrenches=wrench)
+    return sim.run(0.02)
+
+
+def _inverse(**kw: Any) -> Any:
+    args = {"state": STATE, "theta_ddot": [0.1, -0.2], **kw}
+    return pcontrol.inverse_dynamics(args.pop("state"), args.pop("theta_ddot"), **args)
+
+
+def _save(path: Any) -> Any:
+    return RESULT.save(path)
+
+
+def _mujoco(**kw: Any) -> Any:
+    if not HAS_MUJOCO:  # the entry is about the arguments: the same checks come first
+        pytest.skip("needs mujoco")
+    return pcontrol.MujocoPlant(ROBOT, **kw)
+
+
+ENTRIES += [
+    Entry("AdaptiveHybridController:Q1", lambda x: _ctrl(Q1=x), M),
+    Entry("AdaptiveHybridController:Q2", lambda x: _ctrl(Q2=x), K),
+    Entry("AdaptiveHybridController:parameter_geometry", lambda x: _ctrl(parameter_geometry=x)),
+    Entry("AdaptiveHybridController:singularity", lambda x: _ctrl(singularity=x)),
+    Entry("AdaptiveHybridController:closure", lambda x: _ctrl(closure=x)),
+    Entry("AdaptiveHybridController:name", lambda x: _ctrl(name=x)),
+    Entry("AdaptiveHybridController:jit", lambda x: _ctrl(jit=x)),
+    Entry(
+        "AdaptiveHybridController:distribution_options",
+        lambda x: _ctrl(distribution="qp", distribution_options=x),
+    ),
+    Entry(
+        "ComputedTorqueController:K_v",
+        lambda x: pcontrol.ComputedTorqueController(ROBOT, TRAJ, P, K_v=x),
+        M,
+    ),
+    Entry(
+        "ComputedTorqueController:period",
+        lambda x: pcontrol.ComputedTorqueController(ROBOT, TRAJ, P, period=x),
+    ),
+    Entry("PhysicalGeometry:frequency", lambda x: pcontrol.PhysicalGeometry(frequency=x)),
+    Entry("PhysicalGeometry:margin", lambda x: pcontrol.PhysicalGeometry(margin=x)),
+    Entry("controller.evaluate:t", lambda x: _evaluate(t=x)),
+    Entry("controller.evaluate:state", lambda x: _evaluate(state=x)),
+    Entry("controller.evaluate:force", lambda x: _evaluate(force=x), K),
+    Entry("controller.evaluate:x", lambda x: _evaluate(x=x), X0.size),
+    Entry("controller.internal_state", _set_internal_state, X0.size, "internal_state"),
+    Entry("controller.lyapunov:output", lambda x: CONTROLLER.lyapunov(x, STATE.M_bar, P)),
+    Entry("controller.lyapunov:M_bar", lambda x: CONTROLLER.lyapunov(OUT, x, P), M),
+    Entry("controller.lyapunov:p_true", lambda x: CONTROLLER.lyapunov(OUT, STATE.M_bar, x), P.size),
+    Entry("OpenLoop:robot", lambda x: pcontrol.OpenLoop(x)),
+    Entry("OpenLoop:torques", lambda x: _open_loop(torques=x), NA),
+    Entry("OpenLoop:times", lambda x: _open_loop(torques=np.zeros((2, NA)), times=x), 2),
+    Entry("OpenLoop:hold", lambda x: _open_loop(hold=x)),
+    Entry("OpenLoop:period", lambda x: _open_loop(period=x)),
+    Entry("OpenLoop:trajectory", lambda x: _open_loop(trajectory=x)),
+    Entry("OpenLoop:name", lambda x: _open_loop(name=x)),
+    Entry("OpenLoop.step:t", lambda x: pcontrol.OpenLoop(ROBOT).step(x, Q, V)),
+    Entry("OpenLoop.step:v", lambda x: pcontrol.OpenLoop(ROBOT).step(0.0, Q, x), N),
+    Entry("Faults:velocity_noise", lambda x: pcontrol.Faults(velocity_noise=x)),
+    Entry("Faults:force_noise", lambda x: pcontrol.Faults(force_noise=x)),
+    Entry("Simulator:faults", lambda x: _sim(faults=x)),
+    Entry("Simulator:wrenches", lambda x: _sim(wrenches=x)),
+    Entry("Simulator:continuous", lambda x: _sim(continuous=x)),
+    Entry("Simulator:measure_force", lambda x: _sim(measure_force=x)),
+    Entry("Simulator:jit", lambda x: _sim(jit=x)),
+    Entry("Simulator.run:theta_dot0", lambda x: _run(theta_dot0=x), M),
+    Entry("Simulator.run:progress", lambda x: _run(progress=x)),
+    Entry("Simulator.run:check", lambda x: _run(check=x)),
+    Entry("ExternalWrench:frame", lambda x: _sim(wrenches=pcontrol.ExternalWrench(x, np.zeros(6)))),
+    Entry("ExternalWrench:wrench", lambda x: _wrench_run(pcontrol.ExternalWrench("tip1", x)), 6),
+    Entry(
+        "ExternalWrench:wrench (function)",
+        lambda x: _wrench_run(pcontrol.ExternalWrench("tip1", lambda motion: x)),
+        6,
+        "wrench",
+    ),
+    Entry("SpringDamperWall:point", lambda x: pcontrol.SpringDamperWall(x, [0, 1, 0], 1.0), 3),
+    Entry("SpringDamperWall:normal", lambda x: pcontrol.SpringDamperWall([0, 0, 0], x, 1.0), 3),
+    Entry(
+        "SpringDamperWall:stiffness", lambda x: pcontrol.SpringDamperWall([0, 0, 0], [0, 1, 0], x)
+    ),
+    Entry(
+        "SpringDamperWall:damping",
+        lambda x: pcontrol.SpringDamperWall([0, 0, 0], [0, 1, 0], 1.0, x),
+    ),
+    Entry("SimulationResult.save:path", _save),
+    Entry("SimulationResult.load:path", lambda x: pcontrol.SimulationResult.load(x)),
+    Entry("inverse_dynamics:state", lambda x: _inverse(state=x)),
+    Entry("inverse_dynamics:theta_ddot", lambda x: _inverse(theta_ddot=x), M),
+    Entry("inverse_dynamics:distribution", lambda x: _inverse(distribution=x)),
+    Entry("inverse_dynamics:force", lambda x: _inverse(force=x), K),
+    Entry("inverse_dynamics:force_weight", lambda x: _inverse(force=np.zeros(K), force_weight=x)),
+    Entry("inverse_dynamics:parameters", lambda x: _inverse(parameters=x), P.size),
+    Entry("inverse_dynamics:torque_weight", lambda x: _inverse(torque_weight=x), NA),
+    Entry("check_reference:robot", lambda x: pcontrol.check_reference(x, TRAJ, 0.1, 0.01)),
+    Entry("check_reference:trajectory", lambda x: pcontrol.check_reference(ROBOT, x, 0.1, 0.01)),
+    Entry("check_reference:duration", lambda x: pcontrol.check_reference(ROBOT, TRAJ, x, 0.01)),
+    Entry("check_reference:dt", lambda x: pcontrol.check_reference(ROBOT, TRAJ, 0.1, x)),
+    Entry("MujocoPlant:robot", lambda x: pcontrol.MujocoPlant(x)),
+    Entry("MujocoPlant:timestep", lambda x: _mujoco(timestep=x)),
+]
+
 # (entry, bad value) pairs that are valid inputs, with the reason (the docstrings say so)
 ACCEPTED: dict[tuple[str, str], str] = {
     ("ForceLaw:weight", "zero"): "0: the paper's minimum-norm torques",
     ("ForceLaw:gain", "zero"): "0: feed-forward only",
-    ("ForceLaw:gain", "negative"): "",
+    ("ForceLaw:gain", "negative"): "K_f of any sign: the docstring sets no sign (a matrix)",
+    ("ForceLaw:A_f", "negative"): "-1: a scalar A_f is -1 I, Hurwitz",
     ("ForceLaw:desired", "None"): "None: zero desired force",
-    ("ForceLaw:desired", "zero"): "",
+    ("ForceLaw:desired", "zero"): "0: a zero desired force",
     ("AdaptiveHybridController:adaptation", "None"): "None: the scaled default",
     ("AdaptiveHybridController:adaptation", "zero"): "0: adaptation off",
     ("AdaptiveHybridController:Lambda2", "None"): "None: no force-to-motion coupling",
@@ -123,201 +252,57 @@ ACCEPTED: dict[tuple[str, str], str] = {
     ("controller.step:force", "None"): "None: no force sensor (the filter holds)",
     ("controller.step:t", "zero"): "t = 0",
     ("controller.step:t", "negative"): "a time before 0 is a time",
-    ("controller.step:t", "huge"): "",
+    ("controller.step:t", "huge"): "1e200 s is a time (the reference is finite there)",
     ("Faults:position_noise", "zero"): "0: no noise",
     ("Faults:drop_probability", "zero"): "0: no drops",
     ("Faults:delay_steps", "zero"): "0: no delay",
     ("Faults:seed", "zero"): "seed 0",
-    ("Faults:seed", "bool"): "",
-    ("Simulator:baumgarte", "None"): "",
+    ("Simulator:baumgarte", "None"): "None: no Baumgarte stabilisation (documented)",
     ("Simulator.run:theta0", "None"): "None: the reference at t = 0",
+    ("AdaptiveHybridController:Q1", "None"): "None: the identity",
+    ("AdaptiveHybridController:Q2", "None"): "None: the identity",
+    ("AdaptiveHybridController:singularity", "None"): "None: the robot's thresholds",
+    ("AdaptiveHybridController:closure", "None"): "None: the robot's closure tolerance",
+    ("AdaptiveHybridController:name", "None"): "None: the class's name",
+    ("AdaptiveHybridController:name", "text"): "any non-empty string names the controller",
+    ("AdaptiveHybridController:jit", "None"): "None: compiled unless PCONTROL_NO_JIT=1",
+    ("AdaptiveHybridController:jit", "bool"): "True: the compiled step",
+    ("AdaptiveHybridController:distribution_options", "None"): "None: the QP's defaults",
+    ("PhysicalGeometry:frequency", "None"): "None: half the damping rate",
+    ("PhysicalGeometry:margin", "zero"): "0: the margin may be 0 (in [0, 1))",
+    ("controller.evaluate:t", "negative"): "a time before 0 is a time",
+    ("controller.evaluate:t", "zero"): "t = 0",
+    ("controller.evaluate:force", "None"): "None: no force sensor",
+    ("OpenLoop:torques", "None"): "None: zero torques",
+    ("OpenLoop:torques", "matrix"): "(3, 3): three samples of the three torques",
+    ("OpenLoop:times", "None"): "None: k x period",
+    ("OpenLoop:trajectory", "None"): "None: no reference",
+    ("OpenLoop:name", "None"): "None: 'open_loop'",
+    ("OpenLoop:name", "text"): "any non-empty string names the controller",
+    ("OpenLoop.step:t", "negative"): "a time before 0 is a time",
+    ("OpenLoop.step:t", "zero"): "t = 0",
+    ("Faults:velocity_noise", "zero"): "0: no noise",
+    ("Faults:force_noise", "zero"): "0: no noise",
+    ("Simulator:faults", "None"): "None: exact measurements",
+    ("Simulator:wrenches", "None"): "None: no wrench",
+    ("Simulator:wrenches", "empty"): "[]: no wrench",
+    ("Simulator:continuous", "bool"): "True: continuous control (the controller can)",
+    ("Simulator:measure_force", "bool"): "True: the default",
+    ("Simulator:jit", "None"): "None: compiled unless PCONTROL_NO_JIT=1",
+    ("Simulator:jit", "bool"): "True: the compiled plants",
+    ("Simulator.run:theta_dot0", "None"): "None: the reference's velocity",
+    ("Simulator.run:progress", "bool"): "True: a progress bar",
+    ("Simulator.run:check", "bool"): "True: the default",
+    ("SpringDamperWall:stiffness", "zero"): "0: no spring (a valid wall of no force)",
+    ("SpringDamperWall:damping", "zero"): "0: no damping, the default",
+    ("inverse_dynamics:force", "None"): "None: the minimum-norm torques",
+    ("inverse_dynamics:force_weight", "zero"): "0: the force term has no weight",
+    ("inverse_dynamics:parameters", "None"): "None: the state's robot",
+    ("inverse_dynamics:torque_weight", "None"): "None: the identity",
+    ("check_reference:duration", "zero"): "0: the instant t = 0 alone",
 }
 
-GAPS: set[tuple[str, str]] = {
-    ("AdaptiveHybridController:K_d", "huge"),
-    ("AdaptiveHybridController:K_d", "huge-vector"),
-    ("AdaptiveHybridController:Lambda1", "huge"),
-    ("AdaptiveHybridController:Lambda1", "huge-vector"),
-    ("AdaptiveHybridController:adaptation", "bool"),
-    ("AdaptiveHybridController:adaptation", "complex"),
-    ("AdaptiveHybridController:adaptation", "complex-vector"),
-    ("AdaptiveHybridController:adaptation", "dict"),
-    ("AdaptiveHybridController:adaptation", "empty"),
-    ("AdaptiveHybridController:adaptation", "huge"),
-    ("AdaptiveHybridController:adaptation", "huge-vector"),
-    ("AdaptiveHybridController:adaptation", "long"),
-    ("AdaptiveHybridController:adaptation", "object"),
-    ("AdaptiveHybridController:adaptation", "short"),
-    ("AdaptiveHybridController:adaptation", "text"),
-    ("AdaptiveHybridController:adaptation", "text-vector"),
-    ("AdaptiveHybridController:distribution", "-inf"),
-    ("AdaptiveHybridController:distribution", "None"),
-    ("AdaptiveHybridController:distribution", "bool"),
-    ("AdaptiveHybridController:distribution", "complex"),
-    ("AdaptiveHybridController:distribution", "dict"),
-    ("AdaptiveHybridController:distribution", "empty"),
-    ("AdaptiveHybridController:distribution", "huge"),
-    ("AdaptiveHybridController:distribution", "inf"),
-    ("AdaptiveHybridController:distribution", "nan"),
-    ("AdaptiveHybridController:distribution", "negative"),
-    ("AdaptiveHybridController:distribution", "object"),
-    ("AdaptiveHybridController:distribution", "text"),
-    ("AdaptiveHybridController:distribution", "zero"),
-    ("AdaptiveHybridController:force_law", "-inf"),
-    ("AdaptiveHybridController:force_law", "bool"),
-    ("AdaptiveHybridController:force_law", "complex"),
-    ("AdaptiveHybridController:force_law", "dict"),
-    ("AdaptiveHybridController:force_law", "empty"),
-    ("AdaptiveHybridController:force_law", "huge"),
-    ("AdaptiveHybridController:force_law", "inf"),
-    ("AdaptiveHybridController:force_law", "nan"),
-    ("AdaptiveHybridController:force_law", "negative"),
-    ("AdaptiveHybridController:force_law", "object"),
-    ("AdaptiveHybridController:force_law", "text"),
-    ("AdaptiveHybridController:force_law", "zero"),
-    ("AdaptiveHybridController:parameter_bounds", "-inf"),
-    ("AdaptiveHybridController:parameter_bounds", "bool"),
-    ("AdaptiveHybridController:parameter_bounds", "complex"),
-    ("AdaptiveHybridController:parameter_bounds", "dict"),
-    ("AdaptiveHybridController:parameter_bounds", "empty"),
-    ("AdaptiveHybridController:parameter_bounds", "huge"),
-    ("AdaptiveHybridController:parameter_bounds", "inf"),
-    ("AdaptiveHybridController:parameter_bounds", "nan"),
-    ("AdaptiveHybridController:parameter_bounds", "negative"),
-    ("AdaptiveHybridController:parameter_bounds", "object"),
-    ("AdaptiveHybridController:parameter_bounds", "zero"),
-    ("AdaptiveHybridController:period", "None"),
-    ("AdaptiveHybridController:period", "bool"),
-    ("AdaptiveHybridController:period", "complex"),
-    ("AdaptiveHybridController:period", "dict"),
-    ("AdaptiveHybridController:period", "empty"),
-    ("AdaptiveHybridController:period", "huge"),
-    ("AdaptiveHybridController:period", "object"),
-    ("AdaptiveHybridController:period", "text"),
-    ("AdaptiveHybridController:torque_weight", "huge-vector"),
-    ("ComputedTorqueController:K_p", "huge"),
-    ("ComputedTorqueController:K_p", "huge-vector"),
-    ("Faults:delay_steps", "-inf"),
-    ("Faults:delay_steps", "None"),
-    ("Faults:delay_steps", "bool"),
-    ("Faults:delay_steps", "complex"),
-    ("Faults:delay_steps", "dict"),
-    ("Faults:delay_steps", "empty"),
-    ("Faults:delay_steps", "huge"),
-    ("Faults:delay_steps", "inf"),
-    ("Faults:delay_steps", "nan"),
-    ("Faults:delay_steps", "object"),
-    ("Faults:delay_steps", "text"),
-    ("Faults:drop_probability", "None"),
-    ("Faults:drop_probability", "complex"),
-    ("Faults:drop_probability", "dict"),
-    ("Faults:drop_probability", "empty"),
-    ("Faults:drop_probability", "object"),
-    ("Faults:drop_probability", "text"),
-    ("Faults:position_noise", "None"),
-    ("Faults:position_noise", "bool"),
-    ("Faults:position_noise", "complex"),
-    ("Faults:position_noise", "dict"),
-    ("Faults:position_noise", "empty"),
-    ("Faults:position_noise", "huge"),
-    ("Faults:position_noise", "object"),
-    ("Faults:position_noise", "text"),
-    ("Faults:seed", "-inf"),
-    ("Faults:seed", "None"),
-    ("Faults:seed", "complex"),
-    ("Faults:seed", "dict"),
-    ("Faults:seed", "empty"),
-    ("Faults:seed", "huge"),
-    ("Faults:seed", "inf"),
-    ("Faults:seed", "nan"),
-    ("Faults:seed", "negative"),
-    ("Faults:seed", "object"),
-    ("Faults:seed", "text"),
-    ("ForceLaw:A_f", "negative"),
-    ("ForceLaw:desired", "huge-vector"),
-    ("ForceLaw:gain", "huge"),
-    ("ForceLaw:weight", "None"),
-    ("ForceLaw:weight", "bool"),
-    ("ForceLaw:weight", "complex"),
-    ("ForceLaw:weight", "dict"),
-    ("ForceLaw:weight", "empty"),
-    ("ForceLaw:weight", "huge"),
-    ("ForceLaw:weight", "object"),
-    ("ForceLaw:weight", "text"),
-    ("Simulator.run:duration", "None"),
-    ("Simulator.run:duration", "bool"),
-    ("Simulator.run:duration", "complex"),
-    ("Simulator.run:duration", "dict"),
-    ("Simulator.run:duration", "empty"),
-    ("Simulator.run:duration", "huge"),
-    ("Simulator.run:duration", "object"),
-    ("Simulator.run:duration", "text"),
-    ("Simulator.run:theta0", "huge-vector"),
-    ("Simulator:baumgarte", "-inf"),
-    ("Simulator:baumgarte", "bool"),
-    ("Simulator:baumgarte", "complex"),
-    ("Simulator:baumgarte", "complex-vector"),
-    ("Simulator:baumgarte", "dict"),
-    ("Simulator:baumgarte", "empty"),
-    ("Simulator:baumgarte", "huge"),
-    ("Simulator:baumgarte", "huge-vector"),
-    ("Simulator:baumgarte", "inf"),
-    ("Simulator:baumgarte", "inf-vector"),
-    ("Simulator:baumgarte", "long"),
-    ("Simulator:baumgarte", "matrix"),
-    ("Simulator:baumgarte", "nan"),
-    ("Simulator:baumgarte", "nan-vector"),
-    ("Simulator:baumgarte", "negative"),
-    ("Simulator:baumgarte", "object"),
-    ("Simulator:baumgarte", "short"),
-    ("Simulator:baumgarte", "text"),
-    ("Simulator:baumgarte", "text-vector"),
-    ("Simulator:baumgarte", "zero"),
-    ("Simulator:controller", "-inf"),
-    ("Simulator:controller", "None"),
-    ("Simulator:controller", "bool"),
-    ("Simulator:controller", "complex"),
-    ("Simulator:controller", "dict"),
-    ("Simulator:controller", "empty"),
-    ("Simulator:controller", "huge"),
-    ("Simulator:controller", "inf"),
-    ("Simulator:controller", "nan"),
-    ("Simulator:controller", "negative"),
-    ("Simulator:controller", "object"),
-    ("Simulator:controller", "text"),
-    ("Simulator:controller", "zero"),
-    ("Simulator:plant", "-inf"),
-    ("Simulator:plant", "None"),
-    ("Simulator:plant", "bool"),
-    ("Simulator:plant", "complex"),
-    ("Simulator:plant", "dict"),
-    ("Simulator:plant", "empty"),
-    ("Simulator:plant", "huge"),
-    ("Simulator:plant", "inf"),
-    ("Simulator:plant", "nan"),
-    ("Simulator:plant", "negative"),
-    ("Simulator:plant", "object"),
-    ("Simulator:plant", "text"),
-    ("Simulator:plant", "zero"),
-    ("Simulator:plant_step", "None"),
-    ("Simulator:plant_step", "complex"),
-    ("Simulator:plant_step", "dict"),
-    ("Simulator:plant_step", "empty"),
-    ("Simulator:plant_step", "object"),
-    ("Simulator:plant_step", "text"),
-    ("controller.step:force", "None"),
-    ("controller.step:force", "huge-vector"),
-    ("controller.step:q", "huge-vector"),
-    ("controller.step:t", "None"),
-    ("controller.step:t", "bool"),
-    ("controller.step:t", "complex"),
-    ("controller.step:t", "dict"),
-    ("controller.step:t", "empty"),
-    ("controller.step:t", "object"),
-    ("controller.step:t", "text"),
-    ("controller.step:v", "huge-vector"),
-}
-
+GAPS: set[tuple[str, str]] = set()
 CASES = cases(ENTRIES, GAPS)
 
 
@@ -341,13 +326,13 @@ def test_bad_input(entry, label, value):
     suppress_health_check=[HealthCheck.too_slow],
 )
 @given(exponent=st.floats(min_value=-20, max_value=200), sign=st.sampled_from([1.0, -1.0]))
-@pytest.mark.xfail(
-    strict=True,
-    reason="known gap: a step at a huge velocity corrupts the estimates (p_hat -> inf), "
-    "and later steps return NaN torques",
-)
 def test_random_velocities_in_a_step(exponent, sign):
-    """controller.step at velocities of any magnitude: finite torques within the limits."""
+    """controller.step at velocities of any magnitude: finite torques within the limits.
+
+    One controller for every example: a step at a velocity where the law overflows raises
+    and leaves the internal state as it was, so that the next steps are finite (the bug
+    this caught: the estimates went to inf, and later steps returned NaN torques).
+    """
     v = STATE.J @ (sign * 10.0**exponent * np.array([1.0, -0.5]))
     try:
         out = CONTROLLER.step(0.0, Q, v)
