@@ -163,17 +163,29 @@ def _title(text: str, char: str = "=") -> list[str]:
     return [text, char * len(text), ""]
 
 
-def _directive(kind: str, target: str) -> list[str]:
+def _directive(kind: str, target: str, obj: Any = None) -> list[str]:
     if kind == "data":
         return [f".. autodata:: {target}", ""]
     if kind == "function":
         return [f".. autofunction:: {target}", ""]
-    return [
-        f".. auto{kind}:: {target}",
-        "   :members:",
-        "   :show-inheritance:",
-        "",
-    ]
+    lines = [f".. auto{kind}:: {target}", "   :members:", "   :show-inheritance:"]
+    if _private_base(obj):  # e.g. Robot's properties live in its base RobotDescription
+        lines.append("   :inherited-members: object")
+    return [*lines, ""]
+
+
+def _private_base(cls: Any) -> bool:
+    """Whether a class inherits from a pcontrol class documented nowhere at the top level."""
+    if not inspect.isclass(cls) or issubclass(cls, BaseException):
+        return False
+    import pcontrol
+
+    public = {id(getattr(pcontrol, name)) for name in pcontrol.__all__}
+    return any(
+        base.__module__.startswith("pcontrol.") and id(base) not in public
+        for base in cls.__mro__[1:]
+        if not getattr(base, "_is_protocol", False)
+    )
 
 
 def symbol_page(name: str, obj: Any) -> str:
@@ -182,7 +194,7 @@ def symbol_page(name: str, obj: Any) -> str:
     module = getattr(obj, "__module__", None) if _kind(obj) != "data" else data_module(name)
     if module and module != "pcontrol":
         lines += [f"Defined in :mod:`{module}`.", ""]
-    lines += [".. currentmodule:: pcontrol", "", *_directive(_kind(obj), name)]
+    lines += [".. currentmodule:: pcontrol", "", *_directive(_kind(obj), name, obj)]
     return "\n".join(lines)
 
 
@@ -207,7 +219,7 @@ def module_page(modname: str, canonical: dict[str, str]) -> str:
             lines.append(f"* :py:{role}:`{name} <{target}>`")
         lines.append("")
     for name, obj in documented:
-        lines += _directive(_kind(obj), full_name(modname, name))
+        lines += _directive(_kind(obj), full_name(modname, name), obj)
     return "\n".join(lines)
 
 

@@ -47,12 +47,7 @@ __all__ = ["ContinuousController", "Controller"]
 
 @runtime_checkable
 class Controller(Protocol):
-    """What the simulator needs of a sampled controller (see the module docstring).
-
-    Attributes:
-        robot: The robot the controller works on (the plant's kinematics).
-        period: The sampling period [s].
-    """
+    """What the simulator needs of a sampled controller (see the module docstring)."""
 
     @property
     def robot(self) -> Robot:
