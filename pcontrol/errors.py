@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import pickle
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 __all__ = [
     "AssemblyError",
@@ -63,6 +63,10 @@ class PControlError(Exception):
         self.context = dict(context)
         for key, value in context.items():
             setattr(self, key, value)
+
+    if TYPE_CHECKING:  # the context attributes are given at construction, by name
+
+        def __getattr__(self, name: str) -> Any: ...
 
     def relocate(
         self, prefix: str | None = None, suffix: str | None = None, **context: Any
@@ -220,7 +224,7 @@ class AssemblyModeWarning(UserWarning):
     """
 
 
-def _rebuild(cls: type, args: tuple, state: dict) -> PControlError:
+def _rebuild(cls: type[PControlError], args: tuple, state: dict) -> PControlError:
     """Unpickle a :class:`PControlError` (internal, see ``PControlError.__reduce__``)."""
     error = cls.__new__(cls)
     Exception.__init__(error, *args)

@@ -247,8 +247,9 @@ class Polynomial:
             InvalidInputError: t not a finite number, or the polynomial overflows there.
         """
         t = check_time(t)
-        hold = self.t_end is not None and t > self.t_end
-        tau = (self.t_end if hold else t) - self.t0
+        end = self.t_end
+        hold = end is not None and t > end
+        tau = (end if end is not None and hold else t) - self.t0
         c = self.coefficients
         with np.errstate(over="ignore", invalid="ignore"):
             powers = tau ** np.arange(c.shape[0])

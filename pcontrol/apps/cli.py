@@ -52,7 +52,7 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"pcontrol: error: {_one_line(message)}{hint}\n")
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 

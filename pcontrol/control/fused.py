@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -57,7 +57,9 @@ from ..validation import LARGEST, as_scalar, as_vector
 from .output import ControlOutput
 
 if TYPE_CHECKING:
+    from .adaptive import AdaptiveHybridController
     from .base import HybridControllerBase
+    from .computed_torque import ComputedTorqueController
 
 __all__ = ["FusedStep"]
 
@@ -100,12 +102,14 @@ class FusedStep:
             method = kc.OTHER
         self.method = method
         if law == kc.ADAPTIVE:
-            gain1, gain2, lambda2 = controller.Lambda1, controller.K_d, controller.Lambda2
-            gamma_inv = controller._gamma_inv
-            adapting = controller.adapting
+            adaptive = cast("AdaptiveHybridController", controller)
+            gain1, gain2, lambda2 = adaptive.Lambda1, adaptive.K_d, adaptive.Lambda2
+            gamma_inv = adaptive._gamma_inv
+            adapting = adaptive.adapting
             n_r = m
         else:
-            gain1, gain2, lambda2 = controller.K_v, controller.K_p, np.zeros((m, k))
+            baseline = cast("ComputedTorqueController", controller)
+            gain1, gain2, lambda2 = baseline.K_v, baseline.K_p, np.zeros((m, k))
             gamma_inv = np.zeros(n_p)
             adapting = False
             n_r = 0
@@ -412,7 +416,8 @@ class FusedStep:
             else:
                 ref = ReferenceSample(*(np.ascontiguousarray(p) for p in ctrl._reference(t)))
                 sample = ref
-            return self._step(t, q, v, force, ref, *sample, x_given)
+            position, velocity, acceleration = sample
+            return self._step(t, q, v, force, ref, position, velocity, acceleration, x_given)
         which = flags - kc.NONFINITE
         if which == 0:
             as_vector(q, robot.nq, "q", magnitude=LARGEST)

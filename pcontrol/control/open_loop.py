@@ -89,7 +89,9 @@ class OpenLoop:
                 )
         self.trajectory = trajectory
         self._function: Callable[[float], Any] | None = None
-        self._times = self._samples = None
+        # samples at times (one constant sample when not given; unused with a function)
+        self._times: np.ndarray = np.zeros(1)
+        self._samples: np.ndarray = np.zeros((1, n_a))
         if callable(torques):
             self._function = torques
             if times is not None:

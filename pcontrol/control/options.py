@@ -38,7 +38,7 @@ __all__ = [
 
 
 def _parameters(cls: type) -> tuple[str, ...]:
-    return tuple(inspect.signature(cls.__init__).parameters)[1:]
+    return tuple(inspect.signature(cls).parameters)
 
 
 def distribution_option_names(name: str, in_place: bool = False) -> tuple[str, ...]:

@@ -157,7 +157,7 @@ CACHE_DIR: str = (
 if JIT_ENABLED and _FOLDER is not None:
     import numba.core.config
 
-    numba.core.config.CACHE_DIR = str(_FOLDER)  # numba may have been imported before
+    numba.core.config.CACHE_DIR = str(_FOLDER)  # type: ignore[attr-defined]  # set at import
 
 
 def jit(func: Callable[..., Any] | None = None, *, inline: bool = False) -> Any:
@@ -186,7 +186,7 @@ def jit(func: Callable[..., Any] | None = None, *, inline: bool = False) -> Any:
 class _Plain:
     """A plain record of named fields: the structures' stand-in without numba."""
 
-    __slots__ = ()
+    __slots__: tuple[str, ...] = ()
 
     def __init__(self, *values: Any) -> None:
         for name, value in zip(self.__slots__, values, strict=True):
@@ -250,4 +250,5 @@ def compiled(kernel: Callable[..., Any], *examples: Any) -> Callable[..., Any]:
         return kernel
     import numba
 
-    return kernel.compile(tuple(numba.typeof(a) for a in examples))
+    dispatcher: Any = kernel  # a numba Dispatcher when compiled
+    return dispatcher.compile(tuple(numba.typeof(a) for a in examples))

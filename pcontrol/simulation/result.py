@@ -236,7 +236,7 @@ class SimulationResult:
                     reason="exists",
                 )
         record = self.provenance if self.provenance is not None else current_provenance()
-        meta = {
+        meta: dict[str, Any] = {
             "format": _FORMAT,
             "version": 1,
             "data": path.name,
@@ -277,7 +277,7 @@ class SimulationResult:
 
     def _write_data(self, fh, suffix: str, arrays: dict[str, np.ndarray]) -> None:
         if suffix == ".npz":
-            np.savez_compressed(fh, **arrays)
+            np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
             return
         series = self._series()
         header, columns = [], []

@@ -344,9 +344,8 @@ class Simulator(SimulationLoops):
         if check and traj is not None:
             check_reference(plant, traj, duration, period)
         ref0 = traj(0.0) if traj is not None else None
-        theta = as_vector(
-            ref0.position if theta0 is None else theta0, plant.m, "theta0", magnitude=LARGEST
-        )
+        start = theta0 if theta0 is not None or ref0 is None else ref0.position
+        theta = as_vector(start, plant.m, "theta0", magnitude=LARGEST)
         if theta_dot0 is None:
             theta_dot0 = np.zeros(plant.m) if ref0 is None else ref0.velocity
         theta_dot = as_vector(theta_dot0, plant.m, "theta_dot0", magnitude=LARGEST)
@@ -396,8 +395,8 @@ class Simulator(SimulationLoops):
             run = self._run_constraint_compiled if supported else self._run_pinocchio
             run(theta, theta_dot, n_steps, period, log, progress)
         elif self.continuous:
-            run = self._run_continuous_compiled if supported else self._run_continuous
-            run(theta, theta_dot, n_steps, log, progress)
+            continuous = self._run_continuous_compiled if supported else self._run_continuous
+            continuous(theta, theta_dot, n_steps, log, progress)
         elif supported:
             self._run_reduced_compiled(theta, theta_dot, n_steps, period, log, progress)
         else:

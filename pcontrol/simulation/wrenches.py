@@ -26,7 +26,7 @@ Imports: numpy, pinocchio, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 import pinocchio as pin
@@ -103,10 +103,12 @@ class ExternalWrench:
         """
         if self.constant is not None:
             return self.constant
-        return as_vector(self.function(motion), 6, "wrench", magnitude=LARGEST)
+        function = cast("Callable[[FrameMotion], Any]", self.function)  # set without constant
+        return as_vector(function(motion), 6, "wrench", magnitude=LARGEST)
 
     def __repr__(self) -> str:
-        what = "a function of motion" if self.function is not None else self.constant.tolist()
+        constant = self.constant
+        what = "a function of motion" if constant is None else constant.tolist()
         return f"ExternalWrench(frame={self.frame!r}, wrench={what})"
 
 
