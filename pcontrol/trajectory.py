@@ -14,8 +14,10 @@ Three kinds cover the usual needs:
 Every constructor checks its arguments (:mod:`pcontrol.validation`): real, finite numbers
 of consistent sizes; positions, amplitudes, phases and frequencies of magnitude at most
 :data:`~pcontrol.validation.MAX_MAGNITUDE` (1e6), so that a sinusoid's samples are finite
-at every time. A time ``t`` must be a finite real number (not a boolean, not text). A
-polynomial that overflows at a late time raises instead of returning inf.
+at every time at which its phase omega t is (up to 1e302 s at the largest frequency). A
+time ``t`` must be a finite real number (not a boolean, not text). A polynomial that
+overflows at a late time, or a sinusoid whose phase does, raises instead of returning inf
+or NaN.
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ __all__ = [
     "Sinusoid",
     "Trajectory",
     "check_time",
+    "latest_time",
+    "overflowing_time",
     "paper_trajectory",
 ]
 
@@ -75,15 +79,36 @@ BOUNDARIES = ("clamped", "natural", "not-a-knot", "periodic")
 """End conditions of :class:`SampledTrajectory` (``scipy.interpolate.CubicSpline``'s)."""
 
 
+_MAX_INT = 2**1023  # ints beyond convert to no float
+
+
 def check_time(t: float, name: str = "t") -> float:
     """A time [s]: a finite real number (fast for a Python or numpy float or int).
 
     Raises:
         InvalidInputError: None, text, a boolean, complex, NaN or inf.
     """
-    if (isinstance(t, float) or type(t) is int) and math.isfinite(t):
+    if isinstance(t, float) and math.isfinite(t):
+        return float(t)
+    if type(t) is int and -_MAX_INT < t < _MAX_INT:  # (math.isfinite overflows past 1e308)
         return float(t)
     return as_scalar(t, name)
+
+
+def latest_time(frequencies: np.ndarray) -> float:
+    """The largest |t| [s] at which every phase omega t + phi (|phi| <= 1e6) is finite."""
+    fastest = float(np.abs(frequencies).max(initial=0.0))
+    return 1e308 / fastest if fastest > 0.0 else math.inf
+
+
+def overflowing_time(t: float) -> InvalidInputError:
+    """The error for a time at which a periodic trajectory's phase omega t overflows."""
+    return InvalidInputError(
+        f"t = {t:g} s is too large: the phase omega t overflows (not finite)",
+        name="t",
+        expected="a time at which omega t is finite",
+        received=t,
+    )
 
 
 def _coordinates(
@@ -137,10 +162,19 @@ class Sinusoid:
         self.phase = (
             np.zeros(self.size) if phase is None else _coordinates(phase, "phase", self.size)
         )
+        self._latest = latest_time(self.frequency)
 
     def __call__(self, t: float) -> ReferenceSample:
-        """The desired motion at time t [s]."""
-        arg = self.frequency * check_time(t) + self.phase
+        """The desired motion at time t [s].
+
+        Raises:
+            InvalidInputError: t not a finite real number, or so large that omega t
+                overflows (|t| near 1e308 / omega).
+        """
+        t = check_time(t)
+        if abs(t) > self._latest:
+            raise overflowing_time(t)
+        arg = self.frequency * t + self.phase
         s, c = np.sin(arg), np.cos(arg)
         w = self.frequency
         return ReferenceSample(
@@ -225,20 +259,35 @@ class Polynomial:
 
         Raises:
             InvalidInputError: Non-numeric, non-finite or mismatched arguments, a
-                magnitude above 1e6, a duration <= 0.
+                magnitude above 1e6, a duration <= 0 or so short that the coefficients
+                overflow.
         """
         start_v = _coordinates(start, "start")
         goal_v = _coordinates(goal, "goal", start_v.size, "start")
         duration = as_scalar(duration, "duration", minimum=0.0, strict=True)
         t0 = check_time(t0, "t0")
-        delta = goal_v - start_v
         T = duration
+        # delta / T**j one division at a time: a long duration underflows to a slow motion
+        # instead of overflowing T**5 (a Python float raises OverflowError)
+        scaled = [goal_v - start_v]
+        with np.errstate(over="ignore", under="ignore"):  # overflow is checked below
+            for _ in range(5):
+                scaled.append(scaled[-1] / T)
         coeffs = np.zeros((6, start_v.size))
         coeffs[0] = start_v
-        coeffs[3] = 10 * delta / T**3
-        coeffs[4] = -15 * delta / T**4
-        coeffs[5] = 6 * delta / T**5
-        return cls(coeffs, t0=t0, t_end=t0 + T)
+        coeffs[3] = 10 * scaled[3]
+        coeffs[4] = -15 * scaled[4]
+        coeffs[5] = 6 * scaled[5]
+        t_end = t0 + T
+        if not (math.isfinite(t_end) and np.isfinite(coeffs).all()):
+            raise InvalidInputError(
+                f"a quintic of duration {T:g} s from t0 = {t0:g} s overflows (too short for "
+                "its distance, or t0 + duration too large)",
+                name="duration",
+                expected="finite coefficients and t0 + duration",
+                received=T,
+            )
+        return cls(coeffs, t0=t0, t_end=t_end)
 
     def __call__(self, t: float) -> ReferenceSample:
         """The desired motion at time t [s].

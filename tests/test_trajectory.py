@@ -132,6 +132,32 @@ def test_magnitudes_that_make_samples_overflow_are_refused():
     assert info.value.name == "positions"
 
 
+def test_a_sinusoid_whose_phase_overflows_raises_instead_of_returning_nan():
+    s = Sinusoid([0.0], [1.0], [2.0])
+    assert all(np.isfinite(x).all() for x in s(4.9e307))  # omega t = 9.8e307
+    with pytest.raises(InvalidInputError, match="omega t overflows") as info:
+        s(-9e307)  # omega t = -1.8e308: -inf
+    assert info.value.name == "t"
+
+
+@pytest.mark.parametrize("t", [10**400, -(10**400)])
+def test_an_int_beyond_the_floats_is_not_a_time(t):
+    with pytest.raises(InvalidInputError) as info:
+        paper_trajectory()(t)
+    assert info.value.name == "t"
+
+
+def test_a_quintic_of_any_duration_is_finite_or_refused():
+    slow = Polynomial.quintic([0.0], [1.0], 1e200)  # delta / T^5 underflows, no OverflowError
+    assert slow.t_end == 1e200
+    assert slow(1e3).position[0] == 0.0  # 10 (t / T)^3 = 1e-590: at rest, at the start
+    with pytest.raises(InvalidInputError, match="overflows at t"):  # t^5 = 1e995
+        slow(1e199)
+    with pytest.raises(InvalidInputError, match="overflows") as info:
+        Polynomial.quintic([0.0], [1.0], 1e-70)  # 10 / T^3 = 1e211, 6 / T^5 = inf
+    assert info.value.name == "duration"
+
+
 def test_a_spline_whose_derivatives_overflow_is_refused():
     with pytest.raises(InvalidInputError, match="overflows") as info:
         SampledTrajectory([0.0, 1e-300, 2e-300], [[0.0], [1e6], [0.0]])

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from pcontrol import InvalidInputError
 from pcontrol.identification import fourier_excitation
 
 
@@ -22,3 +24,23 @@ def test_derivatives_and_bound():
             1.0
         ).position,
     )
+
+
+def test_a_time_whose_highest_harmonic_overflows_raises():
+    traj = fourier_excitation([1.0], 0.1, harmonics=5, base_frequency=2.0)  # top: 10 rad/s
+    assert np.isfinite(traj(9e306).position).all()
+    with pytest.raises(InvalidInputError, match="omega t overflows") as info:
+        traj(2e307)
+    assert info.value.name == "t"
+
+
+def test_sizes_are_checked_against_the_offset():
+    with pytest.raises(InvalidInputError, match="the size of offset") as info:
+        fourier_excitation([1.0, 2.0], [0.1, 0.1, 0.1])
+    assert info.value.name == "amplitude"
+    with pytest.raises(InvalidInputError, match="at least one coordinate") as info:
+        fourier_excitation([], 0.1)
+    assert info.value.name == "offset"
+    with pytest.raises(InvalidInputError, match=">= 0") as info:
+        fourier_excitation([1.0], -0.1)
+    assert info.value.name == "amplitude"
