@@ -444,6 +444,8 @@ def as_names(
     if isinstance(value, str) and split:
         value = value.split()
     ok = isinstance(value, Iterable) and not isinstance(value, (str, bytes, Mapping))
+    if isinstance(value, np.ndarray) and value.ndim == 0:  # iterable in type only
+        ok = False
     names = tuple(value) if ok else ()
     if not ok or not all(isinstance(n, str) and n for n in names):
         raise InvalidInputError(

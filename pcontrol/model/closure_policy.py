@@ -41,7 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ClosureWarning, InvalidInputError
-from ..validation import as_instance, as_scalar, as_vector, check_magnitude
+from ..validation import as_instance, as_scalar, as_text, as_vector, check_magnitude
 from .robot_description import RobotDescription
 
 if TYPE_CHECKING:
@@ -125,6 +125,11 @@ class ClosureTolerance:
             InvalidInputError: A residual above its error threshold (or NaN), naming ``q``
                 (closure) or ``v`` (velocity); it carries ``residual`` and ``tolerance``.
         """
+        residual = as_scalar(residual, "residual", minimum=0.0, allow_inf=True)
+        velocity_residual = as_scalar(
+            velocity_residual, "velocity_residual", minimum=0.0, allow_inf=True
+        )
+        where = as_text(where, "where", allow_empty=True)
         prefix = f"{where}: " if where else ""
         for value, name, warn, error, what, unit, fix in (
             (

@@ -35,6 +35,7 @@ __all__ = [
     "frame_id",
     "joint_id",
     "one_dof_indices",
+    "one_dof_joints",
     "q_index",
     "resolve_configuration",
     "resolve_independent",
@@ -112,6 +113,21 @@ def one_dof_indices(model: pin.Model, joint: str, where: str) -> tuple[int, int]
     return int(model.idx_vs[jid]), int(model.idx_qs[jid])
 
 
+def one_dof_joints(
+    model: pin.Model, names: Sequence[str], argument: str, where: str
+) -> list[tuple[int, int]]:
+    """:func:`one_dof_indices` of each name, an unknown one named with ``argument``.
+
+    Raises:
+        UnknownNameError: No such joint (the message says which argument gave it).
+        RobotDescriptionError: A joint that is not one-DoF.
+    """
+    try:
+        return [one_dof_indices(model, j, where) for j in names]
+    except UnknownNameError as exc:
+        raise exc.relocate(suffix=f" (in {argument})") from None
+
+
 def resolve_independent(
     model: pin.Model,
     a_home: np.ndarray,
@@ -139,12 +155,13 @@ def resolve_independent(
     names = as_names(independent, "independent_joints", minimum=0, unique=False)
     if len(names) != m or len(set(names)) != m:
         raise RobotDescriptionError(
-            f"{where}: {len(names)} independent coordinates given ({names}); the mechanism "
-            f"has m = n - k = {n} - {k} = {m} degrees of freedom and needs m distinct ones",
+            f"{where}: independent_joints gives {len(names)} coordinates ({names}); the "
+            f"mechanism has m = n - k = {n} - {k} = {m} degrees of freedom and needs m "
+            "distinct ones",
             m=m,
             received=names,
         )
-    indices = [one_dof_indices(model, j, where) for j in names]
+    indices = one_dof_joints(model, names, "independent_joints", where)
     idx_i = np.array([v for v, _ in indices])
     qidx_i = np.array([q for _, q in indices])
     independent_set = set(idx_i.tolist())
@@ -225,7 +242,10 @@ def resolve_configuration(model: pin.Model, value: Any, name: str, where: str) -
     if isinstance(value, Mapping):
         q = pin.neutral(model)
         for jname, position in value.items():
-            jid = joint_id(model, jname, where)
+            try:
+                jid = joint_id(model, jname, where)
+            except UnknownNameError as exc:
+                raise exc.relocate(suffix=f" (in {name})") from None
             if model.nqs[jid] != 1:
                 raise RobotDescriptionError(
                     f"{where}: {name} position given for multi-DoF joint {jname!r}; give the "

@@ -143,7 +143,7 @@ class PinocchioConstraintSolver:
         mu: Proximal regularisation, in (0, 1] (> 0: the planar closures' zero rows make
             the unregularised problem singular; 1e-9 matches an exact solve to ~1e-13).
         accuracy: Proximal accuracy, > 0.
-        max_iterations: Proximal iterations, >= 1.
+        max_iterations: Proximal iterations, 1 .. 10000.
         baumgarte: ``(Kp, Kd)`` Baumgarte gains >= 0 [1/s^2, 1/s] on the closure position
             and velocity errors, for simulation without projection; default (None) none.
 
@@ -163,7 +163,7 @@ class PinocchioConstraintSolver:
         robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
         mu = as_scalar(mu, "mu", minimum=0.0, strict=True, maximum=1.0)
         accuracy = as_scalar(accuracy, "accuracy", minimum=0.0, strict=True)
-        max_iterations = as_integer(max_iterations, "max_iterations", minimum=1)
+        max_iterations = as_integer(max_iterations, "max_iterations", minimum=1, maximum=10_000)
         if baumgarte is not None:
             baumgarte = as_vector(baumgarte, 2, "baumgarte")
             check_magnitude(baumgarte, "baumgarte", unit="1/s^2, 1/s")

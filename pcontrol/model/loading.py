@@ -101,7 +101,8 @@ def description_format(path: Path, fmt: str | None = None) -> str:
     if path.suffix.lower() in MJCF_SUFFIXES:
         return "mjcf"
     raise RobotDescriptionError(
-        f"cannot tell the format of {path} from its suffix; pass format='urdf' or format='mjcf'",
+        f"path {path}: cannot tell its format from its suffix "
+        f"({path.suffix or 'none'}); pass format='urdf' or format='mjcf'",
         path=str(path),
     )
 

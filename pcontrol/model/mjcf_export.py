@@ -200,14 +200,17 @@ def mjcf_string(
         integrator: ``"RK4"``, ``"Euler"``, ``"implicit"`` or ``"implicitfast"``.
         solref: The closures' ``solref`` (time constant [s], damping ratio), or MuJoCo's
             direct form (-stiffness, -damping); default (2 x timestep, 1).
-        solimp: The closures' ``solimp`` (dmin, dmax, width, midpoint, power).
+        solimp: The closures' ``solimp`` (dmin, dmax, width, midpoint, power): dmin, dmax
+            and midpoint in (0, 1), width [m or rad] in (0, 1e6], power in [1, 1e6]
+            (MuJoCo's ranges).
         joint_limits: Write the position limits as joint ranges.
         solver_tolerance: MuJoCo's solver ``tolerance``.
 
     Raises:
         InvalidInputError: Not a robot, an unsupported joint type, a time step that is not
             in (0, 1] s, an unknown integrator (listing the valid ones), a solref that is not
-            two numbers, a solimp that is not five, a solver tolerance that is not > 0.
+            two numbers, a solimp that is not five numbers in their ranges, a solver
+            tolerance that is not > 0.
     """
     robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
     timestep = as_scalar(timestep, "timestep", minimum=0.0, strict=True, maximum=1.0)
@@ -217,7 +220,7 @@ def mjcf_string(
         if solref is None
         else tuple(check_magnitude(as_vector(solref, 2, "solref"), "solref"))
     )
-    solimp = tuple(as_vector(solimp, 5, "solimp"))
+    solimp = _solimp(solimp)
     joint_limits = as_flag(joint_limits, "joint_limits")
     solver_tolerance = as_scalar(solver_tolerance, "solver_tolerance", minimum=0.0, strict=True)
     model = robot.model
@@ -354,6 +357,30 @@ def _closures(
 
 
 _OPTIONS = ("timestep", "integrator", "solref", "solimp", "joint_limits", "solver_tolerance")
+
+
+def _solimp(value: Any) -> tuple[float, ...]:
+    """``solimp`` (5,) checked against MuJoCo's ranges (internal; see :func:`mjcf_string`)."""
+    solimp = as_vector(value, 5, "solimp")
+    # (name, low, high, the interval as written): open at 0 and 1, closed at the others
+    ranges = (
+        ("dmin", 0.0, 1.0, "(0, 1)"),
+        ("dmax", 0.0, 1.0, "(0, 1)"),
+        ("width", 0.0, 1e6, "(0, 1e6]"),
+        ("midpoint", 0.0, 1.0, "(0, 1)"),
+        ("power", 1.0, 1e6, "[1, 1e6]"),
+    )
+    for x, (what, low, high, interval) in zip(solimp, ranges, strict=True):
+        above = x >= low if interval.startswith("[") else x > low
+        below = x <= high if interval.endswith("]") else x < high
+        if not (above and below):
+            raise InvalidInputError(
+                f"solimp: {what} = {x:g} is outside MuJoCo's range {interval}",
+                name="solimp",
+                expected=f"{what} in {interval}",
+                received=float(x),
+            )
+    return tuple(float(x) for x in solimp)
 
 
 def write_mjcf(robot: Robot, path: str | os.PathLike[str], **options: Any) -> Path:

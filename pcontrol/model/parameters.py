@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
-from ..validation import as_flag, as_instance, as_integer, as_scalar, as_vector
+from ..validation import as_flag, as_instance, as_integer, as_scalar, as_vector, brief
 from .inertia import check_bodies
 
 __all__ = [
@@ -132,8 +132,12 @@ def _inertia(seg: np.ndarray) -> pin.Inertia:
     """
     if seg[0] > 0.0:
         return pin.Inertia.FromDynamicParameters(seg)
-    i_o = np.array([[seg[4], seg[5], seg[7]], [seg[5], seg[6], seg[8]], [seg[7], seg[8], seg[9]]])
-    return pin.Inertia(0.0, np.zeros(3), i_o)
+    return pin.Inertia(0.0, np.zeros(3), _rotational(seg))
+
+
+def _rotational(seg: np.ndarray) -> np.ndarray:
+    """The rotational inertia (3, 3) about the joint origin of 10 dynamic parameters."""
+    return np.array([[seg[4], seg[5], seg[7]], [seg[5], seg[6], seg[8]], [seg[7], seg[8], seg[9]]])
 
 
 def link_parameters(
@@ -142,17 +146,34 @@ def link_parameters(
     """Per-body physical parameters from p (default: the model's own).
 
     Raises:
-        InvalidInputError: Not a model, or p not (n_p,) finite real numbers.
+        InvalidInputError: Not a model, p not (n_p,) finite real numbers, or a body whose
+            centre of mass or inertia about it is not finite (a first moment far above
+            its mass, e.g. mass 1e-300 with a first moment of 1).
     """
     p = model_parameters(_model(model)) if p is None else _check_length(model, p)
     out = []
     for j, name in enumerate(_body_names(model), start=1):
-        inertia = _inertia(p[10 * (j - 1) : 10 * j])
-        out.append(
-            LinkParameters(
-                name, float(inertia.mass), np.array(inertia.lever), np.array(inertia.inertia)
+        seg = p[10 * (j - 1) : 10 * j]
+        with np.errstate(all="ignore"):  # checked below
+            if seg[0] != 0.0:  # any sign: p need not be physical here
+                inertia = pin.Inertia.FromDynamicParameters(seg)
+                link = LinkParameters(
+                    name, float(seg[0]), np.array(inertia.lever), np.array(inertia.inertia)
+                )
+            else:  # no centre of mass: a first moment must be zero too (else com = inf)
+                i_o = _rotational(seg)
+                com = np.zeros(3) if not seg[1:4].any() else np.full(3, np.inf)
+                link = LinkParameters(name, 0.0, com, i_o)
+        if not (np.isfinite(link.com).all() and np.isfinite(link.inertia).all()):
+            raise InvalidInputError(
+                f"link_parameters: body {name!r} of p has no finite centre of mass or "
+                f"inertia (mass {link.mass:.3g}, first moment "
+                f"{brief(p[10 * (j - 1) + 1 : 10 * (j - 1) + 4])})",
+                name="p",
+                expected="bodies with a finite centre of mass and inertia",
+                received=name,
             )
-        )
+        out.append(link)
     return out
 
 
@@ -216,8 +237,9 @@ def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-
     Args:
         model: The model giving the layout of p.
         p: Parameters (n_p,).
-        tolerance: Relative tolerance: the smallest eigenvalue of a body's pseudo-inertia
-            may be ``-tolerance`` times its largest (and an armature ``-tolerance``).
+        tolerance: Relative tolerance, in [0, 1]: the smallest eigenvalue of a body's
+            pseudo-inertia may be ``-tolerance`` times its largest (and an armature
+            ``-tolerance``).
 
     Returns:
         One readable message per non-physical body (naming it and saying why) and one
@@ -225,10 +247,10 @@ def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-
 
     Raises:
         InvalidInputError: Not a model, p not (n_p,) finite real numbers, or a tolerance
-            that is not a number >= 0.
+            that is not a number in [0, 1].
     """
     p = _check_length(model, p)
-    tolerance = as_scalar(tolerance, "tolerance", minimum=0.0)
+    tolerance = as_scalar(tolerance, "tolerance", minimum=0.0, maximum=1.0)
     names = _body_names(model)
     nb = len(names)
     check = check_bodies(p[: 10 * nb].reshape(nb, 10), tolerance)
@@ -338,17 +360,17 @@ def parameter_scales(
     Args:
         model: The model giving the layout.
         p: Nominal parameters (default the model's).
-        floor: Relative floor within each group.
+        floor: Relative floor within each group, in [0, 1].
 
     Returns:
         Scales (n_p,), all > 0 for a model with at least one nonzero parameter per group.
 
     Raises:
         InvalidInputError: Not a model, p not (n_p,) finite real numbers (magnitudes whose
-            squares are finite), a floor that is not a number >= 0.
+            squares are finite), a floor that is not a number in [0, 1].
     """
     p = model_parameters(_model(model)) if p is None else _check_length(model, p)
-    floor = as_scalar(floor, "floor", minimum=0.0)
+    floor = as_scalar(floor, "floor", minimum=0.0, maximum=1.0)
     if np.abs(p).max(initial=0.0) > 1e150:
         raise InvalidInputError(
             f"parameter_scales: p has entries of magnitude {np.abs(p).max():.3g} whose squares "

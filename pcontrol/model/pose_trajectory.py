@@ -41,7 +41,7 @@ import pinocchio as pin
 
 from ..errors import InvalidInputError
 from ..trajectory import SampledTrajectory, Sinusoid, Trajectory, check_time
-from ..validation import as_vector, brief, check_magnitude
+from ..validation import as_real_array, as_vector, brief, check_magnitude
 
 __all__ = [
     "PoseSample",
@@ -76,30 +76,30 @@ def as_se3(value: Any, name: str = "pose") -> pin.SE3:
     """A ``pin.SE3`` from a ``pin.SE3``, a (4, 4) homogeneous matrix or ``(position, rotation)``.
 
     Raises:
-        InvalidInputError: Another shape, non-finite values or a rotation that is not one.
+        InvalidInputError: Not real numbers (booleans, text, complex), another shape,
+            non-finite values, a position above 1e6 m, or a rotation that is not one.
     """
     if isinstance(value, pin.SE3):
         return pin.SE3(value)
-    try:
+    what = "a pin.SE3, a (4, 4) homogeneous matrix or (position (3,), rotation (3, 3))"
+    try:  # real finite numbers only: no booleans, text or complex (pcontrol.validation)
         if isinstance(value, tuple) and len(value) == 2:
-            p, R = np.array(value[0], dtype=float), np.array(value[1], dtype=float)
+            p = as_real_array(value[0], name, 1)
+            R = as_real_array(value[1], name, 2)
+            shape = f"shapes {p.shape} and {R.shape}"
         else:
-            h = np.array(value, dtype=float)
-            if h.shape != (4, 4):
-                raise ValueError(f"shape {h.shape}")
-            p, R = h[:3, 3], h[:3, :3]
-        if p.shape != (3,) or R.shape != (3, 3):
-            raise ValueError(f"shapes {p.shape}, {R.shape}")
-    except (TypeError, ValueError) as exc:
+            h = as_real_array(value, name, 2)
+            shape = f"shape {h.shape}"
+            p, R = (h[:3, 3], h[:3, :3]) if h.shape == (4, 4) else (np.zeros(0), np.zeros(0))
+    except InvalidInputError as exc:
+        raise exc.relocate(suffix=f" ({name}: {what})") from None
+    if p.shape != (3,) or R.shape != (3, 3):
         raise InvalidInputError(
-            f"{name} must be a pin.SE3, a (4, 4) homogeneous matrix or (position (3,), "
-            f"rotation (3, 3)): {exc}",
+            f"{name} must be {what}, got {shape}",
             name=name,
             expected="SE3",
-            received=type(value).__name__,
-        ) from None
-    if not (np.isfinite(p).all() and np.isfinite(R).all()):
-        raise InvalidInputError(f"{name} contains NaN or inf", name=name, received="NaN or inf")
+            received=shape,
+        )
     check_magnitude(p, name, unit="m")
     if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
         raise InvalidInputError(
@@ -224,7 +224,9 @@ class PoseTrajectory:
         Raises:
             InvalidInputError: Mismatched sizes, bad poses, rotations too far apart.
         """
-        if isinstance(poses, pin.SE3) or not isinstance(poses, (list, tuple, np.ndarray)):
+        if isinstance(poses, pin.SE3) or not (
+            isinstance(poses, (list, tuple)) or (isinstance(poses, np.ndarray) and poses.ndim)
+        ):
             raise InvalidInputError(
                 f"poses must be a list of N poses, got {type(poses).__name__} {brief(poses)}",
                 name="poses",

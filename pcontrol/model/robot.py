@@ -41,7 +41,7 @@ from . import assembly
 from .assembly import AssemblyResult, CompatibilityResult
 from .closure_policy import ClosureTolerance
 from .closures import ClosureKinematics, LoopClosure, as_closures
-from .coordinates import one_dof_indices, resolve_configuration, resolve_independent
+from .coordinates import one_dof_joints, resolve_configuration, resolve_independent
 from .limits import add_armature, resolve_torque_limits, selection_matrix
 from .parameters import set_model_parameters
 from .reference import demonstration_trajectory, resolve_reference
@@ -154,7 +154,7 @@ class Robot(RobotDescription):
 
         # --- actuation --------------------------------------------------------------
         self._actuated = as_names(actuated_joints, "actuated_joints")
-        indices = [one_dof_indices(self._model, j, where) for j in self._actuated]
+        indices = one_dof_joints(self._model, self._actuated, "actuated_joints", where)
         self._idx_a = np.array([v for v, _ in indices])
         self._qidx_a = np.array([q for _, q in indices])
         add_armature(self._model, self._idx_a, armature, where)

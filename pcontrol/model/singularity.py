@@ -81,9 +81,14 @@ class SingularityThresholds:
         Args:
             kind: ``"parametrisation"`` or ``"actuation"`` (or another name, e.g. ``"task"``).
             condition: The condition number (>= 1, or inf).
+
+        Raises:
+            SingularConfigurationError: A condition number above ``error`` (or inf).
+            InvalidInputError: A kind that is not a non-empty string, a condition number
+                that is not a number >= 1.
         """
         kind = as_text(kind, "kind")
-        condition = as_scalar(condition, "condition", allow_inf=True)
+        condition = as_scalar(condition, "condition", minimum=1.0, allow_inf=True)
         if not np.isfinite(condition) or condition > self.error:
             raise SingularConfigurationError(
                 f"{kind} singularity: condition number {condition:.3g} exceeds {self.error:.3g}"

@@ -240,7 +240,7 @@ class State:
 
         The dependent rows are :math:`-A_d^{-1}\dot A (J w)`.
         """
-        return self.J_dot @ as_vector(w, self.robot.m, "w")
+        return _finite(self.J_dot @ as_vector(w, self.robot.m, "w"), "Jdot w (w too large)", self)
 
     @cached_property
     def J_a_svd(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -312,6 +312,7 @@ class State:
             SingularConfigurationError: A condition number above ``thresholds.error``.
         """
         thresholds = self.robot.singularity if thresholds is None else thresholds
+        as_instance(thresholds, SingularityThresholds, "thresholds")
         cond = self.conditioning
         thresholds.check("parametrisation", cond.parametrisation)
         thresholds.check("actuation", cond.actuation)
@@ -438,7 +439,7 @@ class State:
 
     def constraint_force(self, tau: np.ndarray) -> np.ndarray:
         """Generalised constraint force f = A^T lambda (n,) for joint torques tau (n,)."""
-        return self.A.T @ self.multipliers(tau)
+        return _finite(self.A.T @ self.multipliers(tau), "A^T lambda (tau too large)", self)
 
     # ------------------------------------------------------------------ regressor
     def regressor_full(self, w: np.ndarray, a: np.ndarray) -> np.ndarray:

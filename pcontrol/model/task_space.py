@@ -46,7 +46,12 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ..errors import AssemblyError, InvalidInputError, SingularConfigurationError
+from ..errors import (
+    AssemblyError,
+    InvalidInputError,
+    SingularConfigurationError,
+    UnknownNameError,
+)
 from ..trajectory import ReferenceSample, SampledTrajectory, check_time
 from ..validation import (
     as_choice,
@@ -92,6 +97,7 @@ _NAMES = {
     ("planar", "position"): ("x", "y"),
 }
 _PLANE_TOLERANCE = 1e-6  # |R_p^T R e_z - e_z| above this: the frame leaves the plane
+_MAX_STEPS = 100_000  # continuation steps from a solved instant to a new one (and cached)
 
 
 class TaskSpace:
@@ -126,16 +132,17 @@ class TaskSpace:
         self.frame = frame
         self.frame_id = frame_id(robot.model, frame, robot.name)
         self.kind = "spatial" if plane is None else "planar"
-        if isinstance(plane, str) and plane != "xy":
-            raise InvalidInputError(
-                f"unknown plane {plane!r}; give 'xy' or the plane's placement (pin.SE3)",
-                name="plane",
-                expected="'xy' or SE3",
-                received=plane,
-            )
-        self.plane = (
-            None if plane is None else as_se3(pin.SE3.Identity() if plane == "xy" else plane)
-        )
+        if isinstance(plane, str):
+            if plane != "xy":
+                raise InvalidInputError(
+                    f"unknown plane {plane!r}; give 'xy' or the plane's placement (pin.SE3)",
+                    name="plane",
+                    expected="'xy' or SE3",
+                    received=plane,
+                )
+            self.plane: pin.SE3 | None = pin.SE3.Identity()
+        else:
+            self.plane = None if plane is None else as_se3(plane, "plane")
         choices = [c for (kind, c) in _ROWS if kind == self.kind]
         if components is None:
             fitting = [c for c in choices if len(_ROWS[self.kind, c]) == robot.m]
@@ -292,7 +299,10 @@ class TaskSpaceTrajectory:
     ) -> None:
         robot = as_instance(robot, RobotDescription, "robot", "a pcontrol.Robot")
         if isinstance(task, str):
-            task = TaskSpace(robot, task, plane=plane, components=components)
+            try:
+                task = TaskSpace(robot, task, plane=plane, components=components)
+            except UnknownNameError as exc:  # the frame name came as ``task``
+                raise exc.relocate(suffix=" (task: a TaskSpace or a frame name)") from None
         else:
             as_instance(task, TaskSpace, "task", "a TaskSpace or a frame name")
             if task.robot is not robot:
@@ -353,7 +363,12 @@ class TaskSpaceTrajectory:
             isinstance(task, TaskSpace) and task.kind == "planar"
         )
         if planar:
-            target: Any = SampledTrajectory(times, poses, boundary)
+            try:
+                target: Any = SampledTrajectory(times, poses, boundary)
+            except InvalidInputError as exc:
+                if exc.context.get("name") == "positions":  # SampledTrajectory's name of poses
+                    raise exc.relocate(prefix="poses", name="poses") from None
+                raise
         else:
             target = PoseTrajectory.from_samples(times, poses, boundary)
         return cls(robot, task, target, **options)
@@ -377,8 +392,9 @@ class TaskSpaceTrajectory:
             AssemblyError: The pose is unreachable (or the assembly mode cannot be kept):
                 with ``t`` [s], ``residual`` [m or rad], ``iterations`` and ``q``.
             SingularConfigurationError: The task Jacobian T J_f J is singular there.
-            InvalidInputError: t not a finite real number, or a target that is not a pose
-                with (6,) velocity and acceleration (planar: (d,) arrays).
+            InvalidInputError: t not a finite real number, more than 100000 continuation
+                steps (``max_time_step``) from the nearest solved instant, or a target that
+                is not a pose with (6,) velocity and acceleration (planar: (d,) arrays).
         """
         t = check_time(t)
         hit = self._cache.get(t)
@@ -392,13 +408,24 @@ class TaskSpaceTrajectory:
             key=lambda s: abs(s - t),
         )
         sample = self._cache[near]
-        steps = int(np.ceil(abs(t - near) / self.max_time_step - 1e-9))
+        span = abs(t - near) / self.max_time_step  # inf when t - near overflows
+        if not span <= _MAX_STEPS:
+            raise InvalidInputError(
+                f"t = {t:g} s is {abs(t - near):.3g} s from the nearest solved instant "
+                f"({near:g} s): more than {_MAX_STEPS} continuation steps of max_time_step "
+                f"= {self.max_time_step:g} s; solve nearer instants first, or start the "
+                "trajectory (start_time) or take its steps (max_time_step) nearer",
+                name="t",
+                expected=f"|t - {near:g}| <= {_MAX_STEPS} max_time_step",
+                received=t,
+            )
+        steps = int(np.ceil(span - 1e-9))
         for s in np.linspace(near, t, steps + 1)[1:]:
             sample = self._store(self._instant(float(s), sample.q, sample))
         return sample
 
     def _store(self, sample: TaskSpaceSample) -> TaskSpaceSample:
-        if len(self._times) >= 100_000:  # bounded memory: keep the latest solution only
+        if len(self._times) >= _MAX_STEPS:  # bounded memory: keep the latest solution only
             self._times, self._cache = [], {}
         bisect.insort(self._times, sample.t)
         self._cache[sample.t] = sample

@@ -509,7 +509,7 @@ def file_cases() -> list[Case]:
             error_file="dir.urdf",
         ),
         Case("file-name-too-long", {}, "x" * 300 + ".urdf", ("too long",)),
-        Case("file-suffix", {"robot.txt": URDF_TEXT}, "robot.txt", ("cannot tell the format",)),
+        Case("file-suffix", {"robot.txt": URDF_TEXT}, "robot.txt", ("cannot tell its format",)),
         Case("file-mjcf-as-urdf", {"robot.urdf": MJCF_TEXT}, "robot.urdf", ("not a URDF file",)),
         Case("file-nul", {}, "a\x00b.urdf", ("holds a NUL character",)),
         Case(

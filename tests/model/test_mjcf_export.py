@@ -119,3 +119,17 @@ def test_mujoco_closures_hold_where_pcontrols_do(robot, rng):
         equality = data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
         assert equality.sum() >= robot.k
         assert np.abs(data.efc_pos[equality]).max() < 1e-12
+
+
+@pytest.mark.parametrize(
+    ("index", "value"),
+    [(0, 0.0), (0, 1.0), (1, -0.1), (2, 0.0), (2, 2e6), (3, 1.0), (4, 0.5), (4, 2e6)],
+)
+def test_solimp_is_within_mujocos_ranges(seed_robot, index, value):
+    solimp = list(DEFAULT_SOLIMP)
+    solimp[index] = value
+    with pytest.raises(InvalidInputError, match="outside MuJoCo's range") as info:
+        mjcf_string(seed_robot, solimp=solimp)
+    assert info.value.name == "solimp"
+    solimp[index] = (0.5, 0.5, 1e6, 0.5, 1.0)[index]  # a bound that is in the range
+    assert "<mujoco" in mjcf_string(seed_robot, solimp=solimp)

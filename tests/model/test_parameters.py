@@ -117,3 +117,29 @@ def test_lamina_bodies_are_physical():
     robot = pcontrol.load_robot("3rrr")
     assert physical_consistency(robot.model, robot.parameters) == []
     assert physical_consistency(robot.model, perturb_parameters(robot.model, seed=1)) == []
+
+
+def test_link_parameters_of_non_physical_p_convert_or_say_why(seed_robot):
+    """p need not be physical here: a negative mass converts, a massless body too."""
+    p = seed_robot.parameters.copy()
+    p[0] = -0.3  # proximal1's mass; its first moment 0.0375 stays: com = h / m
+    link = link_parameters(seed_robot.model, p)[0]
+    assert link.mass == -0.3
+    np.testing.assert_allclose(link.com, [0.0375 / -0.3, 0.0, 0.0], rtol=1e-15)
+    # rotational inertia about the com: I_o - m (|c|^2 I - c c^T) (the parallel-axis rule)
+    c = link.com
+    i_o = np.array([[p[4], p[5], p[7]], [p[5], p[6], p[8]], [p[7], p[8], p[9]]])
+    np.testing.assert_allclose(
+        link.inertia, i_o - p[0] * (c @ c * np.eye(3) - np.outer(c, c)), atol=1e-17
+    )
+    p = seed_robot.parameters.copy()
+    p[:4] = 0.0  # massless, no first moment
+    p[4] = -1.0  # a negative inertia (pin.Inertia would raise RuntimeError)
+    link = link_parameters(seed_robot.model, p)[0]
+    assert link.mass == 0.0
+    assert not link.com.any()
+    assert link.inertia[0, 0] == -1.0
+    p[1] = 0.1  # a first moment without a mass: no centre of mass
+    with pytest.raises(InvalidInputError, match="no finite centre of mass") as info:
+        link_parameters(seed_robot.model, p)
+    assert info.value.name == "p"

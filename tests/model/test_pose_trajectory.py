@@ -98,3 +98,18 @@ def test_invalid_inputs(rng):
     far = [pin.SE3.Identity(), pin.SE3(pin.exp3(np.array([0.0, 0.0, 3.1])), np.zeros(3))]
     with pytest.raises(InvalidInputError, match="rotated by"):
         PoseTrajectory.from_samples([0.0, 1.0], far)
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        np.eye(4, dtype=bool),  # numpy would read True as 1.0
+        [["1", "0", "0", "0"], ["0", "1", "0", "0"], ["0", "0", "1", "0"], ["0", "0", "0", "1"]],
+        (np.zeros(3, dtype=complex), np.eye(3)),
+        ([True, False, False], np.eye(3)),
+    ],
+)
+def test_a_pose_is_real_numbers(value):
+    with pytest.raises(InvalidInputError, match=r"real numbers|boolean") as info:
+        as_se3(value, "plane")
+    assert info.value.name == "plane"

@@ -254,3 +254,33 @@ def test_assemble_from_all_actuators(seed_robot):
         seed_robot.assemble_actuated(q[seed_robot.qidx_a] + np.array([0.0, 0.0, 0.05]))
     assert info.value.residual > 1e-4
     assert info.value.q.shape == (6,)
+
+
+def test_an_unknown_joint_says_which_argument_gave_it(seed_robot):
+    def build(**kw):
+        args = {
+            "actuated_joints": seed_robot.actuated_joints,
+            "home": seed_robot.home,
+            **kw,
+        }
+        return Robot(
+            seed_robot.model,
+            seed_robot.kinematics.selected(),
+            args.pop("actuated_joints"),
+            **args,
+        )
+
+    for kw, argument in (
+        ({"actuated_joints": ["theta1", "bogus", "theta3"]}, "actuated_joints"),
+        ({"independent_joints": ["theta1", "bogus"]}, "independent_joints"),
+        ({"home": {"bogus": 1.0}}, "home"),
+    ):
+        with pytest.raises(UnknownNameError, match=f"'bogus'.*\\(in {argument}\\)") as info:
+            build(**kw)
+        assert info.value.kind == "joint"
+        assert "theta1" in info.value.valid
+    with pytest.raises(RobotDescriptionError, match="independent_joints gives 0 coordinates"):
+        build(independent_joints=())
+    with pytest.raises(InvalidInputError) as info:
+        build(actuated_joints=np.array("theta1"))  # a 0-d array is not a list of names
+    assert info.value.name == "actuated_joints"
