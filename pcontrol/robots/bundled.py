@@ -202,9 +202,13 @@ def bundled_description(name: str, format: str = "urdf") -> str:
     """
     name, format = as_text(name, "name"), as_text(format, "format")
     if name not in _BUNDLED:
-        raise UnknownNameError("robot", name, _BUNDLED, where="pcontrol.robots.bundled")
+        raise UnknownNameError("robot", name, _BUNDLED, where="pcontrol.robots.bundled").relocate(
+            suffix=" (name: a generated bundled robot's name)"
+        )
     if format not in _BUNDLED[name]:
-        raise UnknownNameError("format", format, _BUNDLED[name], where=f"bundled robot {name!r}")
+        raise UnknownNameError(
+            "format", format, _BUNDLED[name], where=f"bundled robot {name!r}"
+        ).relocate(suffix=" (format)")
     return _bundled(name, format)
 
 

@@ -73,7 +73,8 @@ def two_link_inverse_kinematics(
     Raises:
         InvalidInputError: Non-positive lengths, an elbow sign other than +-1, or a target
             the leg cannot reach (farther than l1 + l2, closer than |l1 - l2|, the
-            boundary included: there the leg is stretched or folded, a singularity).
+            boundary included: there the leg is stretched or folded, a singularity; or so
+            close to the pivot that the cosine rule underflows).
     """
     l1, l2 = (
         positive_float(proximal_length, "proximal_length"),
@@ -88,9 +89,12 @@ def two_link_inverse_kinematics(
     p = point(target, "target")
     dx, dy = p - a
     d = math.hypot(dx, dy)
-    if not (abs(l1 - l2) < d < l1 + l2):
+    with np.errstate(all="ignore"):  # the leg's cosine rule, checked below
+        cos_alpha = np.float64(l1 * l1 + d * d - l2 * l2) / np.float64(2.0 * l1 * d)
+    if not (abs(l1 - l2) < d < l1 + l2) or not math.isfinite(cos_alpha):
         raise InvalidInputError(
-            f"unreachable: a leg with links {l1:g} m and {l2:g} m pivoting at "
+            f"unreachable: a leg with links (proximal_length, distal_length) {l1:g} m and "
+            f"{l2:g} m pivoting at "
             f"({a[0]:g}, {a[1]:g}) m cannot place its tip at ({p[0]:g}, {p[1]:g}) m "
             f"(distance {d:.6g} m, reachable strictly between {abs(l1 - l2):g} and "
             f"{l1 + l2:g} m)",
@@ -101,7 +105,7 @@ def two_link_inverse_kinematics(
             target=tuple(p),
         )
     psi = math.atan2(dy, dx)
-    alpha = math.acos(max(-1.0, min(1.0, (l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d))))
+    alpha = math.acos(max(-1.0, min(1.0, float(cos_alpha))))
     theta = wrap_angle(psi + elbow * alpha)
     ex, ey = a[0] + l1 * math.cos(theta), a[1] + l1 * math.sin(theta)
     phi = wrap_angle(math.atan2(p[1] - ey, p[0] - ex) - theta)
@@ -195,7 +199,8 @@ def points_array(value: Any, name: str, minimum: int) -> np.ndarray:
 
 def _integers(value: Any, name: str) -> tuple[int, ...]:
     """A list or tuple of integers (internal)."""
-    if not isinstance(value, (list, tuple, np.ndarray)):
+    vector = isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim == 1)
+    if not vector:
         raise InvalidInputError(
             f"{name} must be a list of integers, got {type(value).__name__} {value!r:.60}",
             name=name,

@@ -45,7 +45,7 @@ import pinocchio as pin
 
 from ..errors import InvalidInputError
 from ..model.urdf import SPEC_NAMESPACE
-from ..validation import as_integer, as_scalar, as_text, as_vector, check_magnitude
+from ..validation import as_integer, as_scalar, as_text, as_vector, brief, check_magnitude
 
 __all__ = [
     "StewartGeometry",
@@ -281,7 +281,8 @@ def stewart_urdf(
             sphere centred on the joint [kg]. It must be > 0: a massless body has no
             dynamic parameters Pinocchio can convert back (its centre of mass is 0 / 0).
         joint_radius: Radius of that sphere [m].
-        force_limit: Symmetric limit of each prismatic actuator [N].
+        force_limit: Symmetric limit of each prismatic actuator [N], finite (a URDF
+            ``effort``), >= 0.
         armature: Reflected rotor inertia of each prismatic actuator [kg]; default 10 kg,
             a 1.6e-5 kg m^2 servo rotor through an 8 mm lead ball screw,
             1.6e-5 (2 pi / 0.008)^2. It dominates the legs' axial inertia, as in real
@@ -292,8 +293,9 @@ def stewart_urdf(
             coordinates; default legs 1..6.
         reference_amplitude: Amplitudes of the demonstration trajectory, sinusoids of the
             platform's pose (frame ``platform_center``) about its home pose: x, y, z [m]
-            (world axes) and the rotation vector [rad] (six values, or one for all).
-        reference_frequencies: Their six frequencies [rad/s]; default 2.0, 2.5, ..., 4.5.
+            (world axes) and the rotation vector [rad] (six values >= 0, or one for all).
+        reference_frequencies: Their six frequencies [rad/s], >= 0; default 2.0, 2.5, ...,
+            4.5.
 
     Returns:
         The URDF text.
@@ -322,7 +324,7 @@ def stewart_urdf(
     cylinder_mass = _size(cylinder_mass, "cylinder_mass", zero=True)
     rod_mass = _size(rod_mass, "rod_mass", zero=True)
     joint_mass = as_scalar(joint_mass, "joint_mass", maximum=1e6)
-    force_limit = as_scalar(force_limit, "force_limit", minimum=0.0, allow_inf=True)
+    force_limit = as_scalar(force_limit, "force_limit", minimum=0.0)  # URDF efforts are finite
     armature = _size(armature, "armature", zero=True)
     name = None if name is None else as_text(name, "name")
     if not (0.0 < stroke < leg_length):
@@ -334,7 +336,9 @@ def stewart_urdf(
         )
     if independent is None:
         independent = tuple(range(1, 7))
-    elif isinstance(independent, (list, tuple, np.ndarray)):
+    elif isinstance(independent, (list, tuple)) or (
+        isinstance(independent, np.ndarray) and independent.ndim == 1
+    ):
         independent = tuple(as_integer(i, "independent") for i in independent)
     else:
         raise InvalidInputError(
@@ -370,6 +374,17 @@ def stewart_urdf(
     else:
         amplitudes = np.full(6, as_scalar(reference_amplitude, "reference_amplitude"))
     check_magnitude(amplitudes, "reference_amplitude")
+    for values, what in (
+        (amplitudes, "reference_amplitude"),
+        (frequencies, "reference_frequencies"),
+    ):
+        if min(values) < 0:
+            raise InvalidInputError(
+                f"{what} must be >= 0 (as for the planar robots), got {brief(values)}",
+                name=what,
+                expected=">= 0",
+                received=tuple(values),
+            )
     name = name or ("stewart" if n_legs == 6 else f"stewart_{n_legs}")
     directions = geometry.leg_directions()
     cyl_d, cyl_a = _cylinder_inertia(cylinder_mass, cylinder_radius, cylinder_length)

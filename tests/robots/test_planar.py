@@ -255,3 +255,18 @@ def test_builder_errors():
         bundled_description("3RRR")
     with pytest.raises(UnknownNameError, match="format"):
         bundled_description("4rrr", "mjcf")
+
+
+def test_degenerate_legs_and_index_lists_are_refused():
+    # a target 5e-324 m from the pivot of equal links: 2 l1 d underflows (no ZeroDivisionError)
+    with pytest.raises(InvalidInputError, match="unreachable") as info:
+        two_link_inverse_kinematics((0.0, 0.0), (5e-324, 0.0), 0.25, 0.25)
+    assert info.value.name == "target"
+    with pytest.raises(InvalidInputError, match="unreachable"):
+        planar_legs(3, radius=5e-324)
+    pivots = regular_pivots(3, 0.3, (0.0, 0.0), np.pi)
+    for value in (np.array(1.0), [[1, 1, 1]]):  # a 0-d array, a list of lists
+        for option in ("elbows", "independent"):
+            with pytest.raises(InvalidInputError) as info:
+                planar_legs_urdf(pivots, **{option: value})
+            assert info.value.name == option
