@@ -238,10 +238,12 @@ def damped_distribution(
         motion_weight: L (m, m), default I.
 
     Returns:
-        The torques, status ``DAMPED``, their motion residual.
+        The torques, status ``DAMPED`` (``SOLVER_FAILED`` with zero torques clipped into
+        the limits if the solver's arithmetic overflowed), their motion residual.
 
     Raises:
-        InvalidInputError: Malformed arguments (``damping`` must be a finite number > 0).
+        InvalidInputError: Malformed arguments (``damping`` must be a finite number > 0),
+            or a motion residual that overflows (J_a or u near the largest float).
     """
     J_a = as_real_array(J_a, "J_a", 2)
     n_a, m = J_a.shape
@@ -261,19 +263,35 @@ def damped_distribution(
     A, b = J_a.T, u
     if motion_weight is not None:
         A, b = motion_weight @ A, motion_weight @ b
-    stacked = np.vstack([A, damping * np.eye(n_a)])
-    rhs = np.concatenate([b, np.zeros(n_a)])
-    result = scipy.optimize.lsq_linear(
-        stacked, rhs, bounds=(lower, upper), method="bvls", tol=1e-14
-    )
-    tau = np.minimum(np.maximum(result.x, lower), upper)
+    fixed = lower == upper  # actuators held at their limit (scipy wants lower < upper)
+    tau = np.where(fixed, lower, 0.0)
+    free = ~fixed
+    if free.any():
+        with np.errstate(all="ignore"):  # an overflow is caught below
+            rest = b - A[:, fixed] @ lower[fixed] if fixed.any() else b
+            stacked = np.vstack([A[:, free], damping * np.eye(int(free.sum()))])
+            rhs = np.concatenate([rest, np.zeros(int(free.sum()))])
+            try:
+                tau[free] = scipy.optimize.lsq_linear(
+                    stacked, rhs, bounds=(lower[free], upper[free]), method="bvls", tol=1e-14
+                ).x
+            except (ValueError, np.linalg.LinAlgError):  # scipy refuses non-finite inputs
+                tau[free] = np.nan
+    tau = np.minimum(np.maximum(tau, lower), upper)
+    status = DistributionStatus.DAMPED
+    if not np.isfinite(tau).all():  # the solver's arithmetic overflowed: zero, clipped
+        tau = np.minimum(np.maximum(np.zeros(n_a), lower), upper)
+        status = DistributionStatus.SOLVER_FAILED
     null = np.linalg.svd(J_a, full_matrices=True)[0][:, m:]
-    return Distribution(
-        tau,
-        null.T @ tau,
-        DistributionStatus.DAMPED,
-        float(np.abs(J_a.T @ tau - u).max()),
-        0.0,
-        "damped",
-        None,
-    )
+    with np.errstate(over="ignore", invalid="ignore"):
+        realised = J_a.T @ tau
+        residual = float(np.abs(realised - u).max())
+    if not np.isfinite(residual):
+        name = "J_a" if not np.isfinite(realised).all() else "u"
+        raise InvalidInputError(
+            f"damped_distribution: the motion residual J_a^T tau - u overflows ({name} too large)",
+            name=name,
+            expected="a finite motion residual",
+            received=residual,
+        )
+    return Distribution(tau, null.T @ tau, status, residual, 0.0, "damped", None)

@@ -70,17 +70,23 @@ def paper_gamma(tau_1: Any, tau_0: Any) -> float:
             or a gamma that overflows.
     """
     t1 = as_real_array(tau_1, "tau_1", 1)
-    t0 = as_vector(tau_0, t1.size, "tau_0")
-    norm2 = float(t0 @ t0)
-    if norm2 == 0.0:
+    try:
+        t0 = as_vector(tau_0, t1.size, "tau_0")
+    except InvalidInputError as exc:
+        if exc.context.get("expected") == (t1.size,):  # a size mismatch: say with what
+            exc.relocate(suffix=" (the size of tau_1)")
+        raise
+    scale = float(np.abs(t0).max(initial=0.0))
+    if scale == 0.0:
         raise InvalidInputError(
             "paper_gamma: the null vector tau_0 is zero",
             name="tau_0",
             expected="a nonzero null vector",
             received=t0,
         )
+    unit = t0 / scale  # |tau_0|^2 would overflow (or underflow) for large (small) entries
     with np.errstate(all="ignore"):
-        gamma = -float(t0 @ t1) / norm2
+        gamma = -float(unit @ t1) / float(unit @ unit) / scale
     if not np.isfinite(gamma):
         raise InvalidInputError(
             "paper_gamma: gamma overflows (tau_1 and tau_0 too large or too small)",

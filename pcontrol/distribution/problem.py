@@ -455,12 +455,25 @@ class DistributionProblem:
         )
 
     def objective(self, tau: np.ndarray) -> float:
-        """1/2 tau^T W tau + 1/2 |G tau - g|^2 for torques tau (n_a,)."""
+        """1/2 tau^T W tau + 1/2 |G tau - g|^2 for torques tau (n_a,).
+
+        Raises:
+            InvalidInputError: tau not (n_a,) finite real numbers, or an objective that
+                overflows (tau, W or G too large: its squares are not finite).
+        """
         tau = as_vector(tau, self.n_a, "tau")
-        value = 0.5 * float(tau @ self.W @ tau)
-        if self.G.shape[0]:
-            e = self.G @ tau - self.g
-            value += 0.5 * float(e @ e)
+        with np.errstate(over="ignore", invalid="ignore"):  # checked below
+            value = 0.5 * float(tau @ self.W @ tau)
+            if self.G.shape[0]:
+                e = self.G @ tau - self.g
+                value += 0.5 * float(e @ e)
+        if not np.isfinite(value):
+            raise InvalidInputError(
+                f"the objective overflows at tau = {brief(tau)} (its squares are not finite)",
+                name="tau",
+                expected="torques whose objective is finite",
+                received=brief(tau),
+            )
         return value
 
     def _clip(self, tau: np.ndarray) -> float:

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.optimize
 
+from pcontrol import InvalidInputError
 from pcontrol.distribution import (
     DistributionStatus,
     ExactBounded,
     QuadraticProgram,
+    damped_distribution,
     least_motion_error,
 )
 
@@ -63,3 +66,33 @@ def test_least_motion_error_is_least_then_best():
     for case in active_cases():
         tau = least_motion_error(case.problem)
         np.testing.assert_allclose(tau, case.reference, atol=REFERENCE_TOL * case.scale)
+
+
+def test_damped_distribution_with_an_actuator_held_at_its_limit():
+    """lower == upper (scipy refuses it): that torque is fixed, the others solve the rest."""
+    J = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    u, mu = np.array([1.0, 1.0]), 0.1
+    d = damped_distribution(J, u, [-5.0, 0.2, -5.0], [5.0, 0.2, 5.0], mu)
+    assert d.status == DistributionStatus.DAMPED
+    assert d.tau_a[1] == 0.2
+    # the limits do not bind: the damped normal equations of the free torques (0 and 2)
+    A = J.T[:, [0, 2]]
+    rest = u - J.T[:, 1] * 0.2
+    free = np.linalg.solve(A.T @ A + mu**2 * np.eye(2), A.T @ rest)
+    np.testing.assert_allclose(d.tau_a[[0, 2]], free, atol=1e-13)
+
+
+def test_damped_distribution_never_returns_non_finite_values(monkeypatch):
+    J = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+
+    def refuses(*args, **kwargs):
+        raise ValueError("non-finite")
+
+    monkeypatch.setattr(scipy.optimize, "lsq_linear", refuses)
+    d = damped_distribution(J, [1.0, 1.0], [0.5, -1.0, -1.0], [1.0, 1.0, 1.0], 0.1)
+    assert d.status == DistributionStatus.SOLVER_FAILED
+    assert d.tau_a.tolist() == [0.5, 0.0, 0.0]  # zero clipped into the limits
+    monkeypatch.undo()
+    with pytest.raises(InvalidInputError, match="overflows") as info:
+        damped_distribution(1e308 * J, [1.0, 1.0], np.ones(3), np.ones(3), 0.1)
+    assert info.value.name == "J_a"

@@ -73,8 +73,17 @@ def test_paper_gamma_equals_the_general_closed_form():
             np.testing.assert_allclose(other_tau, d.tau_a, atol=1e-12 * p.scale)
     with pytest.raises(InvalidInputError, match="zero"):
         paper_gamma([1.0, 2.0], [0.0, 0.0])
-    with pytest.raises(InvalidInputError, match="shape"):
+    with pytest.raises(InvalidInputError, match="the size of tau_1"):
         paper_gamma([1.0, 2.0], [1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200, 1e-300])
+def test_paper_gamma_of_a_null_vector_of_any_magnitude(scale):
+    """gamma scales as 1 / |tau_0| (|tau_0|^2 would overflow or underflow)."""
+    tau_1, tau_0 = np.array([0.3, -1.2, 0.5]), np.array([1.0, 2.0, -2.0])
+    exact = -(0.3 - 2.4 - 1.0) / 9.0  # -<tau_0, tau_1> / <tau_0, tau_0>
+    assert paper_gamma(tau_1, tau_0) == pytest.approx(exact, rel=1e-15)
+    assert paper_gamma(tau_1, scale * tau_0) * scale == pytest.approx(exact, rel=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["plain", "weighted", "internal"])

@@ -183,3 +183,14 @@ def test_invalid_problems_are_rejected(case):
     assert err.name == name
     assert hasattr(err, "expected")
     assert hasattr(err, "received")
+
+
+def test_the_objective_is_finite_or_refused():
+    J = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    p = DistributionProblem.build(J, [0.1, 0.2], W=[1.0, 2.0, 3.0], G=[[1.0, 0.0, 0.0]], g=[1.0])
+    tau = np.array([0.5, -1.0, 2.0])
+    # 1/2 tau^T W tau + 1/2 (G tau - g)^2, by hand
+    assert p.objective(tau) == pytest.approx(0.5 * (0.25 + 2.0 + 12.0) + 0.5 * 0.25, rel=1e-15)
+    with pytest.raises(InvalidInputError, match="overflows") as info:
+        p.objective([1e200, 0.0, 0.0])  # (1e200)^2 = inf
+    assert info.value.name == "tau"
