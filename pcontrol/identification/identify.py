@@ -36,10 +36,12 @@ from ..validation import as_choice, as_flag, as_instance, as_integer, as_scalar,
 from .physical_fit import PhysicalFit, physical_fit
 from .runs import METHODS, as_run, dynamic_rows, energy_rows
 
-__all__ = ["DEFAULT_RCOND", "IdentificationResult", "identify"]
+__all__ = ["DEFAULT_RCOND", "MAX_SAMPLES", "IdentificationResult", "identify"]
 
 DEFAULT_RCOND = 1e-7
 """Relative threshold on |R_ii| / |R_00| of the pivoted QR that decides the rank."""
+MAX_SAMPLES = 10**9
+"""Largest ``window`` and ``interval`` accepted [samples] (both count samples of a run)."""
 
 
 @dataclass(frozen=True)
@@ -84,21 +86,45 @@ class IdentificationResult:
         return int(self.base_parameters.size)
 
     def base_of(self, p: np.ndarray | Sequence[float]) -> np.ndarray:
-        """The base parameters T p (r,) of a full parameter vector (n_p,)."""
-        return self.base_map @ as_vector(p, self.base_map.shape[1], "p")
+        """The base parameters T p (r,) of a full parameter vector (n_p,).
+
+        Raises:
+            InvalidInputError: p not (n_p,) finite real numbers, or T p not finite.
+        """
+        return _finite_base(self.base_map, as_vector(p, self.base_map.shape[1], "p"), "p")
 
     def base_error(self, p_true: np.ndarray | Sequence[float]) -> float:
-        r"""Relative error :math:`\lVert\hat\beta - Tp\rVert / \lVert Tp\rVert` against a truth."""
-        truth = self.base_map @ as_vector(p_true, self.base_map.shape[1], "p_true")
-        norm = float(np.linalg.norm(truth))
-        if not norm > 0:
+        r"""Relative error :math:`\lVert\hat\beta - Tp\rVert / \lVert Tp\rVert` against a truth.
+
+        Raises:
+            InvalidInputError: p_true not (n_p,) finite real numbers, T p_true zero or not
+                finite, or a relative error that overflows (T p_true near zero).
+        """
+        truth = _finite_base(
+            self.base_map, as_vector(p_true, self.base_map.shape[1], "p_true"), "p_true"
+        )
+        scale = float(np.abs(truth).max(initial=0.0))  # the norms' squares may overflow
+        if not scale > 0:
             raise InvalidInputError(
                 "base_error: the truth's base parameters T p_true are zero",
                 name="p_true",
                 expected="T p_true != 0",
-                received=norm,
+                received=scale,
             )
-        return float(np.linalg.norm(self.base_parameters - truth) / norm)
+        with np.errstate(over="ignore", invalid="ignore"):
+            error = float(
+                np.linalg.norm((self.base_parameters - truth) / scale)
+                / np.linalg.norm(truth / scale)
+            )
+        if not np.isfinite(error):
+            raise InvalidInputError(
+                f"base_error: the relative error overflows (T p_true of magnitude {scale:.3g} "
+                "is too small)",
+                name="p_true",
+                expected="a finite relative error",
+                received=scale,
+            )
+        return error
 
     def __repr__(self) -> str:
         fitted = "" if self.parameters is None else ", physical fit"
@@ -107,6 +133,20 @@ class IdentificationResult:
             f"condition_number={self.condition_number:.3g}, equations={self.n_equations}, "
             f"residual_rms={self.residual_rms:.3g}{fitted})"
         )
+
+
+def _finite_base(T: np.ndarray, p: np.ndarray, name: str) -> np.ndarray:
+    """T p, or an InvalidInputError naming ``name`` if it overflows (internal)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        beta = T @ p
+    if not np.isfinite(beta).all():
+        raise InvalidInputError(
+            f"the base parameters T {name} overflow ({name} too large)",
+            name=name,
+            expected=f"a finite T {name}",
+            received=float(np.abs(p).max()),
+        )
+    return beta
 
 
 def _runs(results: Any) -> list:
@@ -149,7 +189,8 @@ def identify(
         method: ``"energy"`` (the power balance; exact under a zero-order hold, no
             accelerations) or ``"dynamic"`` (the reduced equations of motion, accelerations
             by a Savitzky-Golay filter); see :mod:`pcontrol.identification.runs`.
-        window: Savitzky-Golay window [samples] of the dynamic form (odd).
+        window: Savitzky-Golay window [samples] of the dynamic form (odd, 5 .. the run's
+            length).
         hold: The torques were held constant between samples (a sampled controller, the
             default); ``False`` for torques continuous in time (trapezoid).
         interval: Periods per row of the energy form (default 10; exact without noise
@@ -160,7 +201,8 @@ def identify(
             nothing; default ``robot.parameters``. Its magnitudes scale the columns.
         physical: Also fit a full physical parameter vector (needs cvxpy:
             ``pip install "pcontrol[identification]"``).
-        solver: cvxpy SDP solver for the physical fit (default Clarabel, then SCS).
+        solver: cvxpy SDP solver for the physical fit (default Clarabel, then SCS); not
+            used when ``physical=False``.
 
     Returns:
         The base parameters with their map and conditioning, and the physical fit.
@@ -168,21 +210,31 @@ def identify(
     Raises:
         InvalidInputError: Malformed runs, an unknown method, no excitation at all, an
             argument of the wrong type or out of range (window odd >= 5, interval >= 1,
-            rcond in (0, 1)).
-        SolverNotInstalledError: ``physical=True`` without cvxpy.
+            both at most the run's samples; rcond in (0, 1)). An error about a run says
+            which (``results`` or ``results[i]``).
+        SolverNotInstalledError: ``physical=True`` without cvxpy, or a ``solver`` that is
+            not installed (the error lists the installed ones).
     """
     robot = as_instance(robot, Robot, "robot", "a pcontrol.Robot")
     method = as_choice(method, "method", METHODS)
-    window = as_integer(window, "window", minimum=5)
+    window = as_integer(window, "window", minimum=5, maximum=MAX_SAMPLES)
     hold = as_flag(hold, "hold")
-    interval = as_integer(interval, "interval", minimum=1)
+    interval = as_integer(interval, "interval", minimum=1, maximum=MAX_SAMPLES)
     rcond = as_scalar(rcond, "rcond", minimum=0.0, strict=True, maximum=1.0)
+    if rcond == 1.0:  # no pivot is above the first one: rank 0
+        raise InvalidInputError(
+            "rcond must be in (0, 1), got 1", name="rcond", expected="(0, 1)", received=1.0
+        )
     physical = as_flag(physical, "physical")
     solver = None if solver is None else as_text(solver, "solver")
     prior = robot.parameters if prior is None else require_physical(robot.model, prior, "prior")
     rows, rhs = [], []
-    for item in _runs(results):
-        run = as_run(item, robot)
+    runs = _runs(results)
+    for i, item in enumerate(runs):
+        try:
+            run = as_run(item, robot)
+        except InvalidInputError as exc:  # say which argument (and which run) it was
+            raise exc.relocate(prefix=f"results[{i}]" if len(runs) > 1 else "results") from None
         if method == "energy":
             H, y = energy_rows(robot, run, hold, interval)
         else:

@@ -109,7 +109,10 @@ def physical_fit(
     candidates = [solver] if solver else [s for s in SDP_SOLVERS if s in installed]
     if not candidates or candidates[0] not in installed:
         raise SolverNotInstalledError(
-            f"no SDP solver for the physical fit among {sorted(installed)}",
+            f"solver {solver!r} is not installed for the physical fit; installed cvxpy "
+            f"solvers: {sorted(installed)}"
+            if solver
+            else f"no SDP solver for the physical fit among {sorted(installed)}",
             solver=solver or SDP_SOLVERS[0],
             installed=tuple(sorted(installed)),
             install='pip install "pcontrol[identification]"',

@@ -167,3 +167,31 @@ def test_bad_input(logged, seed_robot, monkeypatch):
     with pytest.raises(SolverNotInstalledError, match="identification") as info:
         identify(logged, seed_robot)
     assert "pcontrol[identification]" in info.value.install
+
+
+def test_base_error_of_a_truth_of_any_magnitude(identified, seed_robot):
+    """A relative error: of the truth scaled by 1e200 it is about 1 (|T p|^2 would overflow)."""
+    p = seed_robot.parameters
+    beta, truth = identified.base_parameters, identified.base_of(p)
+    far = identified.base_error(1e200 * p)
+    exact = np.linalg.norm(beta / 1e200 - truth) / np.linalg.norm(truth)  # the same, scaled
+    assert far == pytest.approx(exact, rel=1e-12)
+    with pytest.raises(InvalidInputError, match="T p overflow") as info:
+        identified.base_of(np.full(p.size, 1e308))
+    assert info.value.name == "p"
+    with pytest.raises(InvalidInputError, match="relative error overflows") as info:
+        identified.base_error(np.full(p.size, 5e-324))
+    assert info.value.name == "p_true"
+
+
+def test_arguments_are_named(logged, seed_robot):
+    with pytest.raises(InvalidInputError, match=r"^results: a run needs 't'") as info:
+        identify("a run", seed_robot, physical=False)
+    assert info.value.name == "t"
+    with pytest.raises(InvalidInputError, match=r"^results\[1\]: ") as info:
+        identify([logged, {"t": [0.0]}], seed_robot, physical=False)
+    with pytest.raises(InvalidInputError, match="rcond") as info:
+        identify(logged, seed_robot, rcond=1.0, physical=False)
+    with pytest.raises(InvalidInputError) as info:
+        identify(logged, seed_robot, window=10**10, physical=False)
+    assert info.value.name == "window"
