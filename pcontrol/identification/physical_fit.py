@@ -21,20 +21,22 @@ checked by :func:`pcontrol.model.parameters.physical_consistency`.
 
 Needs cvxpy with an SDP solver (Clarabel, or SCS): ``pip install "pcontrol[identification]"``.
 
-Imports: numpy, cvxpy (lazily), :mod:`pcontrol.errors`, :mod:`pcontrol.model`.
+Imports: numpy, cvxpy (lazily), :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
+:mod:`pcontrol.model`.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..errors import PControlError, SolverError, SolverNotInstalledError
+from ..errors import InvalidInputError, PControlError, SolverError, SolverNotInstalledError
 from ..model import Robot
 from ..model.inertia import PSEUDO_INERTIA_BASIS, dynamic_parameters, natural_metric
 from ..model.inertia import pseudo_inertia as _pseudo_inertia
-from ..model.parameters import physical_consistency
+from ..model.parameters import n_parameters, physical_consistency, require_physical
+from ..validation import as_instance, as_matrix, as_real_array, as_text, as_vector, brief
 
 __all__ = ["SDP_SOLVERS", "PhysicalFit", "physical_fit"]
 
@@ -101,9 +103,17 @@ def physical_fit(
         The fitted parameters and how they were found.
 
     Raises:
+        InvalidInputError: Malformed arguments: not a robot; arrays that are not finite
+            real numbers of the shapes above (r >= 1); base parameters whose misfit's
+            normalisation |R beta|^2 is not a normal number (|R beta| outside
+            [1e-150, 1e150]); a singular R; a prior that is not physical; scales outside
+            [1e-150, 1e150]; a solver name that is not a string.
         SolverNotInstalledError: cvxpy or every SDP solver missing.
-        SolverError: The solver failed.
+        SolverError: The solver failed (a solver that panics included).
     """
+    robot, base_map, base, R, prior, scales, solver = _checked(
+        robot, base_map, base, R, prior, scales, solver
+    )
     cp = _cvxpy()
     installed = set(cp.installed_solvers())
     candidates = [solver] if solver else [s for s in SDP_SOLVERS if s in installed]
@@ -147,6 +157,11 @@ def physical_fit(
         except cp.error.SolverError as exc:  # pragma: no cover - solver specific
             last_error = exc
             continue
+        except BaseException as exc:  # a Rust solver's panic (pyo3's PanicException)
+            if type(exc).__name__ != "PanicException":
+                raise
+            last_error = exc  # pragma: no cover - the inputs are checked above
+            continue
         if problem.status in ("optimal", "optimal_inaccurate") and p.value is not None:
             out = _clip(np.asarray(p.value, dtype=float), nb)
             problems = physical_consistency(model, out)
@@ -163,6 +178,62 @@ def physical_fit(
         status=getattr(problem, "status", None),
         settings={},
     )
+
+
+def _checked(
+    robot: Any,
+    base_map: Any,
+    base: Any,
+    R: Any,
+    prior: Any,
+    scales: Any,
+    solver: Any,
+) -> tuple[Robot, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, str | None]:
+    """:func:`physical_fit`'s arguments checked (internal)."""
+    robot = as_instance(robot, Robot, "robot", "a pcontrol.Robot")
+    n_p = n_parameters(robot.model)
+    T = as_real_array(base_map, "base_map", 2)
+    if T.shape[0] < 1 or T.shape[1] != n_p:
+        raise InvalidInputError(
+            f"base_map must have shape (r, {n_p}) with r >= 1, got {T.shape}",
+            name="base_map",
+            expected=("r", n_p),
+            received=T.shape,
+        )
+    r = T.shape[0]
+    beta = as_vector(base, r, "base")
+    R = as_matrix(R, (r, r), "R")
+    sv = np.linalg.svd(R, compute_uv=False)
+    if not sv[-1] > r * np.finfo(float).eps * sv[0]:  # the base columns' factor: full rank
+        raise InvalidInputError(
+            f"physical_fit: R must be nonsingular (the triangular factor of the base "
+            f"columns), its singular values are {brief(sv)}",
+            name="R",
+            expected="a nonsingular (r, r) matrix",
+            received=brief(sv),
+        )
+    with np.errstate(over="ignore", invalid="ignore"):
+        target = R @ beta
+    size = float(np.abs(target).max(initial=0.0))
+    if not 1e-150 <= size <= 1e150:  # NaN included: the misfit is divided by |R base|^2
+        raise InvalidInputError(
+            f"physical_fit: |R base| = {size:.3g} must be in [1e-150, 1e150] (the misfit is "
+            "normalised by its square)",
+            name="base",
+            expected="1e-150 <= |R base| <= 1e150",
+            received=size,
+        )
+    prior = require_physical(robot.model, prior, "prior")
+    scales = as_vector(scales, n_p, "scales")
+    if not ((scales >= 1e-150).all() and (scales <= 1e150).all()):  # squares of 1 / s finite
+        raise InvalidInputError(
+            "physical_fit: scales must be in [1e-150, 1e150] (parameter magnitudes)",
+            name="scales",
+            expected="[1e-150, 1e150]",
+            received=brief(scales),
+        )
+    solver = None if solver is None else as_text(solver, "solver")
+    return robot, T, beta, R, prior, scales, solver
 
 
 def _clip(p: np.ndarray, nb: int) -> np.ndarray:

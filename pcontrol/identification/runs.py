@@ -27,7 +27,8 @@ section 9):
   equation since p is constant. Under a zero-order hold the acceleration jumps at every
   sample, which the filter averages: this form carries a bias that the energy form has not.
 
-Imports: numpy, scipy, pinocchio, :mod:`pcontrol.errors`, :mod:`pcontrol.model`.
+Imports: numpy, scipy, pinocchio, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`,
+:mod:`pcontrol.model`.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ import scipy.signal
 
 from ..errors import InvalidInputError
 from ..model import Robot
-from ..validation import as_real_array
+from ..validation import as_flag, as_instance, as_integer, as_real_array
 
 __all__ = ["METHODS", "Run", "as_run", "dynamic_rows", "energy_rows"]
 
@@ -76,9 +77,21 @@ def as_run(run: Any, robot: Robot) -> Run:
     """A run from a SimulationResult-like object or a mapping of arrays (checked).
 
     Raises:
-        InvalidInputError: A missing array, arrays that are not finite real numbers, wrong
-            shapes, fewer than 3 samples or times not strictly increasing.
+        InvalidInputError: Not a robot, not a run (none of its arrays), a missing array,
+            arrays that are not finite real numbers, wrong shapes, fewer than 3 samples or
+            times not strictly increasing.
     """
+    robot = as_instance(robot, Robot, "robot", "a pcontrol.Robot")
+    if not isinstance(run, Mapping) and all(
+        getattr(run, name, None) is None for name in ("t", "q", "tau_a")
+    ):
+        raise InvalidInputError(
+            "run must be a SimulationResult, a mapping or an object with t, q, tau_a and "
+            f"theta_dot or v, got {type(run).__name__}",
+            name="run",
+            expected="a run (t, q, tau_a, theta_dot or v)",
+            received=type(run).__name__,
+        )
     arrays = {}
     for name in ("t", "q", "tau_a"):
         value = _get(run, name)
@@ -141,6 +154,13 @@ def as_run(run: Any, robot: Robot) -> Run:
     return Run(t, q, theta_dot, tau)
 
 
+def _robot_and_run(robot: Any, run: Any) -> tuple[Robot, Run]:
+    """A robot and a checked :class:`Run` (:func:`as_run`'s result) (internal)."""
+    robot = as_instance(robot, Robot, "robot", "a pcontrol.Robot")
+    run = as_instance(run, Run, "run", "a pcontrol.identification.Run (from as_run)")
+    return robot, run
+
+
 def _states(robot: Robot, run: Run) -> list:
     """The closed chain's states at the samples (q re-assembled at its independent part)."""
     return [
@@ -159,7 +179,14 @@ def energy_rows(
     :math:`\tfrac12(\tau_{a,j} + \tau_{a,j+1})^T(q_{a,j+1} - q_{a,j})` (torques continuous
     in time). Position noise enters the work of one window about as much as that of one
     period while the signal grows with w: longer windows average it out.
+
+    Raises:
+        InvalidInputError: Not a robot or a checked :class:`Run` (:func:`as_run`), hold
+            not a flag, interval not an integer in 1 .. N - 1.
     """
+    robot, run = _robot_and_run(robot, run)
+    hold = as_flag(hold, "hold")
+    interval = as_integer(interval, "interval", minimum=1)
     if not 1 <= interval < run.t.size:
         raise InvalidInputError(
             f"the energy window must be 1 to {run.t.size - 1} periods, got {interval}",
@@ -193,7 +220,14 @@ def dynamic_rows(
     (a zero-order hold) :math:`\bar\tau_{a,k} = \tfrac12(\tau_{a,k-1} + \tau_{a,k})`, the
     torques either side of :math:`t_k` that a centred derivative sees; otherwise
     :math:`\tau_{a,k}` (torques continuous in time).
+
+    Raises:
+        InvalidInputError: Not a robot or a checked :class:`Run` (:func:`as_run`), hold
+            not a flag, window not an odd integer in 5 .. N, samples not uniform.
     """
+    robot, run = _robot_and_run(robot, run)
+    window = as_integer(window, "window", minimum=1)
+    hold = as_flag(hold, "hold")
     if window % 2 == 0 or window < 5 or window > run.t.size:
         raise InvalidInputError(
             f"the filter window must be odd, >= 5 and at most the run's {run.t.size} samples, "
