@@ -40,8 +40,6 @@ __all__ = [
     "Sinusoid",
     "Trajectory",
     "check_time",
-    "latest_time",
-    "overflowing_time",
     "paper_trajectory",
 ]
 

@@ -418,7 +418,12 @@ class QuadraticProgram:
         self.last_solution = None
 
     def build(self, problem: DistributionProblem) -> qpsolvers.Problem:
-        """The ``qpsolvers.Problem`` of a redistribution problem (see the class)."""
+        """The ``qpsolvers.Problem`` of a redistribution problem (see the class).
+
+        Raises:
+            InvalidInputError: ``problem`` is not a :class:`~pcontrol.DistributionProblem`.
+        """
+        as_instance(problem, DistributionProblem, "problem", "a DistributionProblem")
         # copies: the problem's arrays are read-only, which some solvers' bindings
         # (quadprog, daqp: Cython buffers) refuse
         P, q, A = problem.hessian.copy(), problem.gradient.copy(), problem.J_a.T.copy()

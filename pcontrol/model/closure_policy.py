@@ -41,7 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ClosureWarning, InvalidInputError
-from ..validation import as_instance, as_scalar, as_text, as_vector, check_magnitude
+from ..validation import as_instance, as_integer, as_scalar, as_text, as_vector, check_magnitude
 from .robot_description import RobotDescription
 
 if TYPE_CHECKING:
@@ -116,7 +116,7 @@ class ClosureTolerance:
             residual: max |H(q)| [m or rad].
             velocity_residual: max |A v| [m/s or rad/s].
             where: The robot (or caller), for the messages.
-            stacklevel: Of the warning (3: the caller's caller).
+            stacklevel: Of the warning (3: the caller's caller), 1 .. 1000.
 
         Returns:
             The two residuals.
@@ -130,6 +130,7 @@ class ClosureTolerance:
             velocity_residual, "velocity_residual", minimum=0.0, allow_inf=True
         )
         where = as_text(where, "where", allow_empty=True)
+        stacklevel = as_integer(stacklevel, "stacklevel", minimum=1, maximum=1000)
         prefix = f"{where}: " if where else ""
         for value, name, warn, error, what, unit, fix in (
             (

@@ -42,7 +42,15 @@ import pinocchio as pin
 
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..kernels.canonical import null_space_basis
-from ..validation import MAX_MAGNITUDE, as_instance, as_scalar, as_vector, brief, check_magnitude
+from ..validation import (
+    MAX_MAGNITUDE,
+    as_instance,
+    as_integer,
+    as_scalar,
+    as_vector,
+    brief,
+    check_magnitude,
+)
 from .closure_policy import ClosureCheck, ClosureTolerance
 from .robot_description import RobotDescription
 from .singularity import Conditioning, SingularityThresholds
@@ -200,7 +208,7 @@ class State:
 
         Args:
             tolerance: Default ``robot.closure_tolerance``.
-            stacklevel: Of the warning (2: the caller of this method).
+            stacklevel: Of the warning (2: the caller of this method), 1 .. 999.
 
         Returns:
             The two residuals.
@@ -211,7 +219,7 @@ class State:
             float(np.abs(self.residual).max(initial=0.0)),
             float(np.abs(self.velocity_residual).max(initial=0.0)),
             self.robot.name,
-            stacklevel=stacklevel + 1,
+            stacklevel=as_integer(stacklevel, "stacklevel", minimum=1, maximum=999) + 1,
         )
 
     # ------------------------------------------------------------------ kinematics

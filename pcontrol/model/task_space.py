@@ -58,6 +58,7 @@ from ..validation import (
     as_instance,
     as_integer,
     as_scalar,
+    as_text,
     as_vector,
     brief,
     check_magnitude,
@@ -203,8 +204,18 @@ class TaskSpace:
             return as_se3(value, "target pose")
         return check_magnitude(as_vector(value, self.dimension, "target pose"), "target pose")
 
-    def rates(self, value: Any, name: str) -> np.ndarray:
-        """Task velocity or acceleration coordinates (d,) from a target's (6,) or (d,) values."""
+    def rates(self, value: Any, name: str = "rates") -> np.ndarray:
+        """Task velocity or acceleration coordinates (d,) from a target's (6,) or (d,) values.
+
+        Args:
+            value: Spatial: (6,) LOCAL_WORLD_ALIGNED values; planar: (d,) [m/s, rad/s or
+                their derivatives], magnitudes <= 1e6.
+            name: What they are, for the errors (e.g. ``"target velocity"``).
+
+        Raises:
+            InvalidInputError: Malformed values, or a name that is not a non-empty string.
+        """
+        name = as_text(name, "name")
         if self.plane is not None:
             return check_magnitude(as_vector(value, self.dimension, name), name)
         return self.T @ check_magnitude(as_vector(value, 6, name), name)
