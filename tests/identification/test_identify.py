@@ -185,9 +185,11 @@ def test_base_error_of_a_truth_of_any_magnitude(identified, seed_robot):
 
 
 def test_arguments_are_named(logged, seed_robot):
-    with pytest.raises(InvalidInputError, match=r"^results: a run needs 't'") as info:
+    with pytest.raises(
+        InvalidInputError, match=r"^results: run must be a SimulationResult"
+    ) as info:
         identify("a run", seed_robot, physical=False)
-    assert info.value.name == "t"
+    assert info.value.name == "run"
     with pytest.raises(InvalidInputError, match=r"^results\[1\]: ") as info:
         identify([logged, {"t": [0.0]}], seed_robot, physical=False)
     with pytest.raises(InvalidInputError, match="rcond") as info:
