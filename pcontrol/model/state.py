@@ -42,7 +42,15 @@ import pinocchio as pin
 
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..kernels.canonical import null_space_basis
-from ..validation import MAX_MAGNITUDE, as_instance, as_scalar, as_vector, brief, check_magnitude
+from ..validation import (
+    MAX_MAGNITUDE,
+    as_instance,
+    as_integer,
+    as_scalar,
+    as_vector,
+    brief,
+    check_magnitude,
+)
 from .closure_policy import ClosureCheck, ClosureTolerance
 from .robot_description import RobotDescription
 from .singularity import Conditioning, SingularityThresholds
@@ -200,7 +208,7 @@ class State:
 
         Args:
             tolerance: Default ``robot.closure_tolerance``.
-            stacklevel: Of the warning (2: the caller of this method).
+            stacklevel: Of the warning (2: the caller of this method), 1 .. 999.
 
         Returns:
             The two residuals.
@@ -211,7 +219,7 @@ class State:
             float(np.abs(self.residual).max(initial=0.0)),
             float(np.abs(self.velocity_residual).max(initial=0.0)),
             self.robot.name,
-            stacklevel=stacklevel + 1,
+            stacklevel=as_integer(stacklevel, "stacklevel", minimum=1, maximum=999) + 1,
         )
 
     # ------------------------------------------------------------------ kinematics
@@ -240,7 +248,7 @@ class State:
 
         The dependent rows are :math:`-A_d^{-1}\dot A (J w)`.
         """
-        return self.J_dot @ as_vector(w, self.robot.m, "w")
+        return _finite(self.J_dot @ as_vector(w, self.robot.m, "w"), "Jdot w (w too large)", self)
 
     @cached_property
     def J_a_svd(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -320,6 +328,7 @@ class State:
             SingularConfigurationError: A condition number above ``thresholds.error``.
         """
         thresholds = self.robot.singularity if thresholds is None else thresholds
+        as_instance(thresholds, SingularityThresholds, "thresholds")
         cond = self.conditioning
         thresholds.check("parametrisation", cond.parametrisation)
         thresholds.check("actuation", cond.actuation)
@@ -446,7 +455,7 @@ class State:
 
     def constraint_force(self, tau: np.ndarray) -> np.ndarray:
         """Generalised constraint force f = A^T lambda (n,) for joint torques tau (n,)."""
-        return self.A.T @ self.multipliers(tau)
+        return _finite(self.A.T @ self.multipliers(tau), "A^T lambda (tau too large)", self)
 
     # ------------------------------------------------------------------ regressor
     def regressor_full(self, w: np.ndarray, a: np.ndarray) -> np.ndarray:
