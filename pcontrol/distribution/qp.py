@@ -30,7 +30,7 @@ from .exact_bounded import exact_bounded_solution
 from .fallback import finite_result, infeasible, least_motion_error
 from .problem import Distribution, DistributionProblem, DistributionStatus
 
-__all__ = ["QuadraticProgram"]
+__all__ = ["QuadraticProgram", "known_settings"]
 
 # pip commands for every solver qpsolvers knows (its optional extras); "" when the solver
 # has no wheel on PyPI (build it from source, see the qpsolvers documentation).

@@ -1,11 +1,11 @@
 """The simulator's loops, one per plant and control mode (the machinery of Simulator.run).
 
 Each loop samples the plant at the controller's instants, asks the controller for torques
-(:meth:`SimulationLoops._control`: any exception there, or torques that are not finite,
+(``SimulationLoops._control``: any exception there, or torques that are not finite,
 of the wrong shape or outside the limits, stop the run as ``controller_error``),
 logs the instant and integrates the period with the torques held and the external
 wrenches evaluated at every stage. A failure of the plant stops the run too
-(:meth:`SimulationLoops._stopped`: ``left_workspace``, ``non_finite`` (a state not
+(``SimulationLoops._stopped``: ``left_workspace``, ``non_finite`` (a state not
 finite or beyond :data:`~pcontrol.validation.MAX_MAGNITUDE`), ``plant_error``): the
 samples logged so far are kept (:mod:`pcontrol.simulation.termination`).
 

@@ -1,9 +1,9 @@
 """The outcome of a simulation: time series, metrics, saving to NPZ / CSV + JSON and back.
 
 A run that stopped early (:class:`~pcontrol.simulation.termination.Termination`) keeps the
-samples up to that point; its termination is in the result, in :meth:`metrics` and in the
-saved JSON, with the provenance of the code that produced it
-(:func:`pcontrol.provenance.provenance`).
+samples up to that point; its termination is in the result, in
+:meth:`SimulationResult.metrics` and in the saved JSON, with the provenance of the code
+that produced it (:func:`pcontrol.provenance.provenance`).
 
 Imports: numpy, :mod:`pcontrol.errors`, :mod:`pcontrol.validation`, :mod:`pcontrol.provenance`,
 :mod:`pcontrol.simulation.termination` (and the simulator for type hints only).
