@@ -322,7 +322,10 @@ class State:
 
         :math:`A_d^{-1}` is replaced by :math:`(A_d^TA_d + \mu^2I)^{-1}A_d^T`: J stays
         bounded at a parametrisation singularity, at the price of :math:`AJ \ne 0` in the
-        direction that is lost (the controller's "damped" singularity policy).
+        direction that is lost (the controller's "damped" singularity policy). Jdot is the
+        time derivative of that J along v: with :math:`G = A_d^TA_d + \mu^2I`,
+        :math:`\dot J_d = -G^{-1}(A_d^T\dot AJ + \dot A_d^TAJ)` (the second term is zero
+        without damping).
 
         Args:
             damping: mu > 0 [units of A's entries], at most 1e6.
@@ -334,13 +337,18 @@ class State:
         out = object.__new__(State)
         out.__dict__.update({k: v for k, v in self.__dict__.items() if k not in _DERIVED_FROM_J})
         A_d = self._A_d
-        inv = np.linalg.solve(A_d.T @ A_d + damping**2 * np.eye(A_d.shape[1]), A_d.T)
+        G = A_d.T @ A_d + damping**2 * np.eye(A_d.shape[1])
+        inv = np.linalg.solve(G, A_d.T)
         robot = self.robot
         idx_d = robot.idx_d
         J = self.J.copy()
         J[idx_d] = -inv @ self.A[:, robot.idx_i]
         J_dot = np.zeros_like(J)
-        J_dot[idx_d] = -inv @ (self.A_dot @ J)
+        # d/dt of -G^-1 A_d^T A_i: -inv Adot J - G^-1 Adot_d^T (A J); the second term
+        # vanishes without damping (A J = 0) and is O(1) near the singularity
+        J_dot[idx_d] = -inv @ (self.A_dot @ J) - np.linalg.solve(
+            G, self.A_dot[:, idx_d].T @ (self.A @ J)
+        )
         out._A_d_inv = inv
         out.J, out.J_dot = J, J_dot
         return out
