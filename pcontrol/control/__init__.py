@@ -21,13 +21,14 @@ from .adaptive import (
 )
 from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, HybridControllerBase
 from .computed_torque import ComputedTorqueController
-from .force_law import ForceLaw
+from .force_law import DEFAULT_FORCE_WEIGHT, ForceLaw
 from .inverse_dynamics import InverseDynamics, inverse_dynamics
 from .parameter_geometry import PhysicalGeometry, PhysicalMetric
 
 __all__ = [
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "DEFAULT_FORCE_WEIGHT",
     "PARAMETER_GEOMETRIES",
     "SINGULARITY_POLICIES",
     "AdaptiveHybridController",

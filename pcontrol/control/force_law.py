@@ -12,7 +12,19 @@ import numpy as np
 
 from ..validation import as_vector
 
-__all__ = ["ForceLaw"]
+__all__ = ["DEFAULT_FORCE_WEIGHT", "ForceLaw"]
+
+DEFAULT_FORCE_WEIGHT = 1e4
+r"""The force weight rho [m^2] a :class:`ForceLaw` with a ``desired`` force takes by default.
+
+rho weighs the squared force error [N^2] against the squared torques [N^2 m^2], hence m^2
+for revolute actuators and force rows (dimensionless with prismatic actuators and force
+rows). Along each commandable direction of gain :math:`\sigma = |\partial\lambda/\partial
+\gamma|` [1/m] the model's commandable force misses its target by the fraction
+:math:`\varepsilon = 1/(1 + \rho\sigma^2)` (``docs/formulation.md``, "Force law"): at
+:math:`10^4` m^2 and the home pose, :math:`1.2\times10^{-5}` on the seed robot
+(:math:`\sigma = 2.94`/m) and at most :math:`6.7\times10^{-4}` on the bundled robots (the
+dual arm's smallest :math:`\sigma`, 0.39/m)."""
 
 
 @dataclass(frozen=True)
@@ -30,20 +42,29 @@ class ForceLaw:
     :math:`\hat\lambda(\tau_a) = (AA^T)^{-1}A(\hat h - S\tau_a)` is the model's prediction
     of the multipliers for the reference motion (:math:`\hat h` = inverse dynamics of the
     open tree with the estimates). Only its component along the actuators' null space
-    changes with tau_a, so the motion is untouched. ``weight = 0`` (the default) gives the
-    paper's section 4: minimum-norm torques, the force error only logged.
+    changes with tau_a, so the motion is untouched. ``weight = 0`` gives the paper's
+    section 4: minimum-norm torques, the force error only logged; it is the default
+    without a ``desired`` force, and with one the default is
+    :data:`DEFAULT_FORCE_WEIGHT` (the desired force is tracked).
 
     Attributes:
         desired: lambda_d [N]: None (zero), a (k,) array, or a function of time [s].
         A_f: Filter matrix (k, k) or scalar [1/s], Hurwitz; default -5.
         gain: K_f (k, k) or scalar [1/s]; default 0 (feed-forward only).
-        weight: rho >= 0 [m^2]: weight of the force error against the torque norm.
+        weight: rho >= 0 [m^2] (revolute actuators, force rows; see
+            :data:`DEFAULT_FORCE_WEIGHT`): weight of the force error against the torque
+            norm. Default None: 0 without ``desired``, :data:`DEFAULT_FORCE_WEIGHT` with.
     """
 
     desired: Any = None
     A_f: Any = -5.0
     gain: Any = 0.0
-    weight: float = 0.0
+    weight: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.weight is None:
+            default = 0.0 if self.desired is None else DEFAULT_FORCE_WEIGHT
+            object.__setattr__(self, "weight", default)
 
     def desired_at(self, t: float, k: int) -> np.ndarray:
         """lambda_d(t) (k,) [N]."""

@@ -107,6 +107,7 @@ ENTRIES: list[Entry] = [
 # (entry, bad value) pairs that are valid inputs, with the reason (the docstrings say so)
 ACCEPTED: dict[tuple[str, str], str] = {
     ("ForceLaw:weight", "zero"): "0: the paper's minimum-norm torques",
+    ("ForceLaw:weight", "None"): "None: 0 without a desired force, DEFAULT_FORCE_WEIGHT with",
     ("ForceLaw:gain", "zero"): "0: feed-forward only",
     ("ForceLaw:gain", "negative"): "",
     ("ForceLaw:desired", "None"): "None: zero desired force",
@@ -236,7 +237,6 @@ GAPS: set[tuple[str, str]] = {
     ("ForceLaw:A_f", "negative"),
     ("ForceLaw:desired", "huge-vector"),
     ("ForceLaw:gain", "huge"),
-    ("ForceLaw:weight", "None"),
     ("ForceLaw:weight", "bool"),
     ("ForceLaw:weight", "complex"),
     ("ForceLaw:weight", "dict"),
