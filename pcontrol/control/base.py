@@ -202,17 +202,18 @@ class HybridControllerBase:
                 expected=">= 0",
                 received=force_law.weight,
             )
+        distributor = (
+            make_distributor(distribution, **(distribution_options or {}))
+            if isinstance(distribution, str)
+            else _check_distributor(distribution, distribution_options)
+        )  # checked before its name is read
         self.cfg = _Common(
             robot=robot,
             trajectory=trajectory,
             period=period,
             thresholds=singularity or robot.singularity,
-            distribution_name=distribution if isinstance(distribution, str) else distribution.name,
-            distributor=(
-                make_distributor(distribution, **(distribution_options or {}))
-                if isinstance(distribution, str)
-                else _check_distributor(distribution, distribution_options)
-            ),
+            distribution_name=distribution if isinstance(distribution, str) else distributor.name,
+            distributor=distributor,
             W=None if torque_weight is None else as_spd(torque_weight, robot.n_a, "torque_weight"),
             force_law=force_law,
             A_f=A_f,
