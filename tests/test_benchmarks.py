@@ -81,11 +81,25 @@ def test_scaling_quick(tmp_path):
     assert "planar_step" in data["fits"]
 
 
+@pytest.fixture(scope="module")
+def sweeps(tmp_path_factory):
+    """The sweep's quick run per executor, computed once for the module."""
+    cache: dict[str, dict] = {}
+
+    def get(executor: str) -> dict:
+        if executor == "dask":
+            pytest.importorskip("dask.distributed")
+        if executor not in cache:
+            path = tmp_path_factory.mktemp(f"sweep-{executor}")
+            cache[executor] = run_quick("sweep", path, "--workers", "2", "--executor", executor)
+        return cache[executor]
+
+    return get
+
+
 @pytest.mark.parametrize("executor", ["processes", "dask"])
-def test_sweep_quick(tmp_path, executor):
-    if executor == "dask":
-        pytest.importorskip("dask.distributed")
-    data = run_quick("sweep", tmp_path, "--workers", "2", "--executor", executor)
+def test_sweep_quick(sweeps, executor):
+    data = sweeps(executor)
     assert data["settings"]["executor"] == executor
     # 2 errors x 2 seeds x (adaptation off, box, physical)
     assert len(data["runs"]) == 12
@@ -94,8 +108,30 @@ def test_sweep_quick(tmp_path, executor):
         cell["nonphysical_steps"] == 0 for cell in data["cells"] if cell["geometry"] == "physical"
     )
     assert {cell["error"] for cell in data["cells"]} == {"+-10 %", "+-30 %"}
-    # the same seeds give the same runs whatever the executor
-    assert sorted(r["rms_error_rad"] for r in data["runs"])[0] > 0
+    assert all(r["rms_error_rad"] > 0 for r in data["runs"])
+
+
+TASK_KEYS = ("error", "Lambda1", "damping_rate", "seed", "adaptive", "geometry", "duration")
+
+
+def test_sweep_executors_give_the_same_runs(sweeps):
+    """The same seeds give the same runs whatever the executor: every number of every run
+    (errors, peak torque, saturation, non-physical steps) to 1e-12 relative, the wall
+    time aside."""
+    by_task = {}
+    for executor in ("processes", "dask"):
+        runs = sweeps(executor)["runs"]
+        by_task[executor] = {tuple(run[k] for k in TASK_KEYS if k in run): run for run in runs}
+        assert len(by_task[executor]) == len(runs) == 12  # the task keys identify a run
+    assert by_task["processes"].keys() == by_task["dask"].keys()
+    for task, a in by_task["processes"].items():
+        b = by_task["dask"][task]
+        assert a.keys() == b.keys()
+        for key, x in a.items():
+            if key == "wall_s" or not isinstance(x, (int, float)) or isinstance(x, bool):
+                assert x == b[key] or key == "wall_s", (task, key)
+                continue
+            assert abs(x - b[key]) <= 1e-12 * max(1.0, abs(x)), (task, key, x, b[key])
 
 
 def test_identification_quick(tmp_path):

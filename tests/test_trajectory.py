@@ -65,7 +65,7 @@ def test_sampled_spline():
     positions = np.column_stack([np.sin(times), np.cos(2 * times)])
     s = SampledTrajectory(times, positions)
     assert np.abs(s(times[3]).position - positions[3]).max() < 1e-14
-    check_derivatives(s, [0.31, 0.9, 1.77], tol=1e-6)
+    check_derivatives(s, [0.31, 0.9, 1.77], tol=1e-11)  # 1.4e-13 measured
     assert not np.any(s(-1.0).velocity)
     assert np.allclose(s(3.0).position, positions[-1])
     assert np.abs(s(0.0).velocity).max() < 1e-14  # clamped: starts at rest

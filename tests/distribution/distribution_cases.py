@@ -51,7 +51,7 @@ SOLVER_TOL = {
 }
 UNMEASURED_SOLVER_TOL = 1e-6  # a solver installed later: not measured here
 
-CLOSED_FORM_TOL = 1e-9  # J_a^T tau = u for the closed forms (they achieve ~1e-15)
+CLOSED_FORM_TOL = 1e-12  # |J_a^T tau - u| of the closed forms (measured 4.3e-14 at most)
 REFERENCE_TOL = 1e-11  # closed forms / exact methods against the KKT references [scale]
 SEED = 20261214
 

@@ -36,7 +36,7 @@ from distribution_cases import (
 @pytest.mark.parametrize(("n_a", "m"), SIZES, ids=SIZE_IDS)
 @pytest.mark.parametrize("kind", ["plain", "weighted", "internal"])
 def test_closed_forms_realise_u(n_a, m, kind):
-    """J_a^T tau_a = u to 1e-9 (achieved ~1e-15), OK status, consistent fields."""
+    """J_a^T tau_a = u to 1e-12 (4.3e-14 measured), OK status, consistent fields."""
     rng = np.random.default_rng(SEED + 3 + n_a * 10 + m)
     for _ in range(3):
         case = unconstrained_case(rng, n_a, m, kind)

@@ -111,7 +111,7 @@ def test_actuator_compatibility(seed_robot, rng):
     ok = seed_robot.actuator_compatibility(q[seed_robot.qidx_a])
     assert ok.compatible
     assert ok.residual < 1e-12
-    assert np.abs(ok.q - q).max() < 1e-9
+    assert np.abs(ok.q - q).max() < 1e-13  # 2.2e-16 measured
     bad = q[seed_robot.qidx_a] + np.array([0.0, 0.0, 0.05])
     result = seed_robot.actuator_compatibility(bad)
     assert not result.compatible
@@ -249,7 +249,7 @@ def test_assemble_from_all_actuators(seed_robot):
     q = walk_to(seed_robot, np.array([1.1, 1.9]))
     result = seed_robot.assemble_actuated(q[seed_robot.qidx_a])
     assert result.residual < 1e-12
-    assert np.abs(result.q - q).max() < 1e-9
+    assert np.abs(result.q - q).max() < 1e-13  # 2.2e-16 measured
     with pytest.raises(AssemblyError, match="mutually inconsistent") as info:
         seed_robot.assemble_actuated(q[seed_robot.qidx_a] + np.array([0.0, 0.0, 0.05]))
     assert info.value.residual > 1e-4

@@ -69,7 +69,21 @@ def test_A_dot_by_finite_differences(robot, states):
         assert_fd_close(fd, s.A_dot)
         fd_closed = central_difference(lambda t, s=s: along_manifold(s)(t).A)
         assert_fd_close(fd_closed, s.A_dot)
-        assert np.abs(s.drift - s.A_dot @ s.v).max() < 1e-15
+
+
+def test_drift_is_the_second_derivative_of_the_residual(robot, states):
+    """Adot v = d^2/dt^2 H(q (+) t v) at t = 0 (pin.integrate's path has no acceleration,
+    so d^2H/dt^2 = d/dt (A v) = Adot v), from the residual alone: a 4th-order second
+    difference, h = 1e-3, whose rounding (30 eps |H| / 12 h^2) dominates: measured
+    1.1e-9 of max(1, |drift|) at most over the robots, checked at 1e-8."""
+    h = 1e-3
+    for s in states:
+
+        def H(t, s=s):
+            return robot.residual(pin.integrate(robot.model, s.q, t * s.v))
+
+        fd2 = (-H(2 * h) + 16 * H(h) - 30 * H(0.0) + 16 * H(-h) - H(-2 * h)) / (12 * h * h)
+        assert_fd_close(fd2, s.drift, tol=1e-8)
 
 
 def test_embedding_jacobian(robot, states):
@@ -87,8 +101,29 @@ def test_embedding_jacobian(robot, states):
                 lambda t, q_of=q_of, s=s: pin.difference(robot.model, s.q, q_of(t))
             )
             assert_fd_close(fd, s.J[:, j])
-        assert np.abs(s.J_a - s.J[robot.idx_a]).max() == 0.0
         assert np.abs(s.velocity_residual).max() < 1e-13
+
+
+def test_actuated_rows_are_the_derivative_of_the_actuated_joints(robot, states):
+    """J_a = d q_a / d theta through assembly (finite differences of the actuated joints'
+    positions, FD_TOL), and u = J_a^T tau_a is the power balance tau_a . q_a_dot =
+    u . theta_dot for every tau_a (1e-12)."""
+    rng = np.random.default_rng(7)
+    for s in states:
+        cols = []
+        for j in range(robot.m):
+            e = np.eye(robot.m)[j]
+            cols.append(
+                central_difference(
+                    lambda t, s=s, e=e: robot.assemble(s.theta + t * e, guess=s.q).q[robot.qidx_a]
+                )
+            )
+        assert_fd_close(np.column_stack(cols), s.J_a)
+        tau_a = rng.normal(size=robot.n_a)
+        q_a_dot = (s.J @ s.theta_dot)[robot.idx_a]
+        assert abs(tau_a @ q_a_dot - (s.J_a.T @ tau_a) @ s.theta_dot) < 1e-12 * max(
+            1.0, float(np.abs(tau_a).max() * np.abs(q_a_dot).max())
+        )
 
 
 def test_J_dot_by_finite_differences(robot, states, rng):
@@ -158,8 +193,20 @@ def test_projector_identities(robot, states):
 
 def test_lemma_2(robot, states):
     """M_bar SPD; d(M_bar)/dt - 2 C_bar skew along closed motions (finite differences)."""
+    data = robot.model.createData()
     for s in states:
-        assert np.allclose(s.M_bar, s.M_bar.T, rtol=0, atol=1e-15)
+        # w^T M_bar w / 2 is the kinetic energy of the closed motion v = J w
+        # (pin.computeKineticEnergy, armatures included); polarisation gives every entry
+        def energy(w, s=s):
+            return pin.computeKineticEnergy(robot.model, data, s.q, s.J @ w)
+
+        eye = np.eye(robot.m)
+        oracle = np.array(
+            [[energy(eye[i] + eye[j]) - energy(eye[i]) - energy(eye[j]) for j in range(robot.m)]
+             for i in range(robot.m)]
+        )  # fmt: skip
+        np.fill_diagonal(oracle, [2 * energy(eye[i]) for i in range(robot.m)])
+        assert np.abs(s.M_bar - oracle).max() < 1e-12 * max(1.0, float(np.abs(oracle).max()))
         assert np.linalg.eigvalsh(s.M_bar).min() > 0
         M_bar_dot = central_difference(lambda t, s=s: along_manifold(s)(t).M_bar)
         X = M_bar_dot - 2 * s.C_bar

@@ -27,7 +27,8 @@ def rms(x):
 
 @pytest.mark.parametrize("kind", ["computed_torque", "adaptive_hybrid"])
 def test_exact_model_continuous_control_tracks_to_integration_error(plant, kind, record_property):
-    """Exact model, exact start, no hold: the error stays at integration level (< 1e-6 rad).
+    """Exact model, exact start, no hold: the error stays at integration level (< 1e-8 rad;
+    1.6e-10 measured).
 
     The same controller sampled every 10 ms (zero-order hold) shows the error the hold
     alone causes; it is reported (record_property) and must be far larger.
@@ -43,7 +44,7 @@ def test_exact_model_continuous_control_tracks_to_integration_error(plant, kind,
     # the same over 1 s), the continuous error is 1e-10 either way
     cont = Simulator(plant, make(1e-3), plant_step=1e-3, continuous=True).run(0.5)
     err_cont = float(np.abs(cont.error).max())
-    assert err_cont < 1e-6
+    assert err_cont < 1e-8
     assert cont.closure_residual_max < 1e-9
     held = Simulator(plant, make(0.01), plant_step=1e-3).run(0.5)
     err_hold = float(np.abs(held.error).max())
