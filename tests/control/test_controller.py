@@ -16,6 +16,7 @@ from pcontrol.model import PinocchioConstraintSolver, perturb_parameters
 from pcontrol.trajectory import ReferenceSample, Sinusoid, paper_trajectory
 
 from conftest import reachable_states
+from control_oracles import reduced_regressor
 
 
 class Fixed:
@@ -101,7 +102,8 @@ def test_preload_is_tracked_in_least_squares(seed_robot, rng):
 
 
 def test_adaptation_law_and_bounds(seed_robot, rng):
-    """One step: p_hat advances by -period * Gamma^-1 Y^T r; bounds keep masses >= 0."""
+    """One step: p_hat advances by -period * Gamma^-1 Y^T r, with Y_bar from Pinocchio's M,
+    C, N column by column (not State.regressor); bounds keep masses >= 0."""
     robot = seed_robot
     s = reachable_states(robot, rng, count=1)[0]
     ref = Fixed(s.theta + 0.02, s.theta_dot - 0.1, np.zeros(2))
@@ -112,7 +114,7 @@ def test_adaptation_law_and_bounds(seed_robot, rng):
     out = ctrl.step(0.0, s.q, s.v)
     v_r = ref.sample.velocity - ctrl.Lambda1 @ out.e_m
     a_r = ref.sample.acceleration - ctrl.Lambda1 @ (s.theta_dot - ref.sample.velocity)
-    Y = s.regressor(v_r, a_r)
+    Y = reduced_regressor(s, v_r, a_r)
     assert np.abs(out.r - (s.theta_dot - v_r)).max() < 1e-15
     assert np.abs(out.u - (Y @ p0 - ctrl.K_d @ out.r)).max() < 1e-13
     assert np.abs(ctrl.parameters - (p0 - 0.01 * 0.5 * Y.T @ out.r)).max() < 1e-15
@@ -129,21 +131,35 @@ def test_adaptation_law_and_bounds(seed_robot, rng):
 
 
 def test_lyapunov_terms(seed_robot, rng):
+    """V (29) against independent numbers: 1/2 r^T M_bar r as Pinocchio's kinetic energy of
+    v = J r, 1/2 p~^T Gamma p~ with the documented default Gamma^-1 = 20 diag(s^2),
+    P1 = I / (2 * 20) and P2 = I / (2 * 5), the closed forms of (30), (31) for the
+    default Lambda1 = 20 I and A_f = -5 I."""
+    import pinocchio as pin
+
+    from pcontrol.model import parameter_scales
+
     robot = seed_robot
     s = reachable_states(robot, rng, count=1)[0]
-    ctrl = AdaptiveHybridController(
-        robot, Fixed(s.theta + 0.01, s.theta_dot, np.zeros(2)), robot.parameters
-    )
+    wrong = perturb_parameters(robot.model, relative_error=0.1)
+    ctrl = AdaptiveHybridController(robot, Fixed(s.theta + 0.01, s.theta_dot, np.zeros(2)), wrong)
+    e_f = np.array([0.3, -0.1, 0.2, 0.05])
+    ctrl.internal_state = np.concatenate([wrong, e_f])
     out = ctrl.step(0.0, s.q, s.v)
     V = ctrl.lyapunov(out, s.M_bar, robot.parameters)
-    assert V.parameter == 0.0
-    assert V.kinetic == pytest.approx(0.5 * out.r @ s.M_bar @ out.r, rel=1e-14)
-    assert V.position == pytest.approx(0.5 * out.e_m @ ctrl.P1 @ out.e_m, rel=1e-14)
-    # (30): P1 Lambda1 + Lambda1^T P1 = Q1 = I; (31): P2 A_f + A_f^T P2 = -Q2 = -I
-    assert np.abs(ctrl.P1 @ ctrl.Lambda1 + ctrl.Lambda1.T @ ctrl.P1 - np.eye(2)).max() < 1e-14
-    A_f = ctrl.cfg.A_f
-    assert np.abs(ctrl.P2 @ A_f + A_f.T @ ctrl.P2 + np.eye(4)).max() < 1e-14
+    kinetic = pin.computeKineticEnergy(robot.model, robot.model.createData(), s.q, s.J @ out.r)
+    assert V.kinetic == pytest.approx(kinetic, rel=1e-12)
+    p_err = wrong - robot.parameters
+    gamma_inv = 20.0 * parameter_scales(robot.model, wrong) ** 2
+    assert V.parameter == pytest.approx(0.5 * p_err @ np.linalg.solve(np.diag(gamma_inv), p_err))
+    assert V.position == pytest.approx(0.5 * (out.e_m @ out.e_m) / 40.0, rel=1e-12)
+    assert V.force == pytest.approx(0.5 * (e_f @ e_f) / 10.0, rel=1e-12)
+    assert V.motion == pytest.approx(V.kinetic + V.parameter, rel=1e-14)
     assert V.total == pytest.approx(V.kinetic + V.parameter + V.position + V.force)
+    exact = AdaptiveHybridController(
+        robot, Fixed(s.theta, s.theta_dot, np.zeros(2)), robot.parameters
+    )
+    assert exact.lyapunov(exact.step(0.0, s.q, s.v), s.M_bar, robot.parameters).parameter == 0.0
 
 
 def test_controller_outputs_respect_limits(seed_robot, rng):

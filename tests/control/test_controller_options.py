@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from control_oracles import Fixed, reduced_regressor
 
 import pcontrol
 from pcontrol import InvalidInputError, forward_dynamics
@@ -18,6 +17,7 @@ from pcontrol.simulation import Simulator
 from pcontrol.trajectory import paper_trajectory
 
 from conftest import reachable_states
+from control_oracles import Fixed, reduced_regressor
 
 T = 0.01
 

@@ -75,8 +75,16 @@ def test_problem_derived_quantities():
         np.testing.assert_allclose(N.T @ N, np.eye(n_a - m), atol=1e-14)
         np.testing.assert_allclose(J.T @ N, 0.0, atol=1e-13)
         np.testing.assert_allclose(p.particular, np.linalg.pinv(J.T) @ u, atol=1e-13)
-        np.testing.assert_allclose(p.hessian, W + G.T @ G, atol=1e-13)
-        np.testing.assert_allclose(p.gradient, -G.T @ g, atol=1e-13)
+        # H and c against the objective they stand for: 1/2 t^T H t + c^T t = f(t) - f(0)
+        # with f(t) = 1/2 t^T W t + 1/2 |G t - g|^2, at (n_a + 1)(n_a + 2) random points
+        # (more than the unknowns of a symmetric H and c), and H symmetric
+        def f(t, W=W, G=G, g=g):
+            return 0.5 * t @ W @ t + 0.5 * np.sum((G @ t - g) ** 2)
+
+        for t in rng.normal(size=((n_a + 1) * (n_a + 2), n_a)):
+            quadratic = 0.5 * t @ p.hessian @ t + p.gradient @ t
+            assert quadratic == pytest.approx(f(t) - f(0 * t), rel=1e-12, abs=1e-12)
+        np.testing.assert_array_equal(p.hessian, p.hessian.T)
         for arr in (p.J_a, p.u, p.lower, p.upper, p.W, p.particular, p.null_space, p.hessian):
             with pytest.raises(ValueError, match="read-only"):
                 arr[...] = 0.0

@@ -187,21 +187,31 @@ def test_failing_qp_solver_in_the_loop(seed, monkeypatch):
 
 
 def test_saturation_with_fifty_percent_error(seed):
-    """+-50 % per-body errors and tight limits: no blow-up, limits kept, estimates bounded."""
+    """+-50 % per-body errors and tight limits: no blow-up, limits kept, estimates bounded,
+    and adaptation helps: the max error 0.075 rad against 0.095 with adaptation off (same
+    gains, same box), the last second's RMS 4.7 mrad against 10.6 (measured)."""
     robot = seed.with_torque_limits(0.5)
     wrong = perturb_parameters(robot.model, relative_error=0.5, seed=11)
     scales = parameter_scales(robot.model, wrong)
     lo, hi = pcontrol.default_parameter_bounds(robot)
     box = (np.maximum(lo, wrong - 2 * scales), np.minimum(hi, wrong + 2 * scales))
-    ctrl = AdaptiveHybridController(robot, paper_trajectory(), wrong, parameter_bounds=box)
-    res = Simulator(robot, ctrl).run(4.0)
+    runs = {}
+    for label, gain in (("adaptive", None), ("fixed", 0.0)):
+        ctrl = AdaptiveHybridController(
+            robot, paper_trajectory(), wrong, parameter_bounds=box, adaptation=gain
+        )
+        runs[label] = Simulator(robot, ctrl).run(4.0)
+    res = runs["adaptive"]
+    last = res.t >= 3.0
+    rms_last = {k: float(np.sqrt(np.mean(r.error[last] ** 2))) for k, r in runs.items()}
+    assert rms_last["adaptive"] < 0.6 * rms_last["fixed"]
+    assert np.abs(res.error).max() < 0.085 < np.abs(runs["fixed"].error).max()
     m = res.metrics()
     assert np.all(np.isfinite(res.tau_a))
     assert m["limit_violation_Nm"] == 0.0
     assert m["saturated_steps"] + m["infeasible_steps"] > 0  # the limits were reached
     assert np.all(res.p_hat >= box[0])
     assert np.all(res.p_hat <= box[1])
-    assert np.abs(res.error).max() < 0.2
 
 
 def test_long_run_keeps_the_loops_closed(seed):

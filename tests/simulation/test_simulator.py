@@ -137,16 +137,16 @@ def test_results_save_and_metrics(plant, tmp_path):
     assert res.tau_a.shape == (21, 3)
     assert res.gamma.shape == (21, 1)
     m = res.metrics()
-    for key in (
-        "rms_error_rad",
-        "rms_error_last_second_rad",
-        "max_abs_error_rad",
-        "peak_abs_torque_Nm",
-        "limit_violation_Nm",
-        "closure_residual_max",
-        "constraint_force_rms_N",
-    ):
-        assert key in m
+    # the values, not just the keys (every metric: tests/simulation/test_metrics.py)
+    err = res.theta - res.theta_des
+    assert m["rms_error_rad"] == pytest.approx(np.linalg.norm(err, axis=0) / np.sqrt(21))
+    assert m["rms_error_last_second_rad"] == pytest.approx(m["rms_error_rad"])  # 0.2 s < 1 s
+    assert m["max_abs_error_rad"] == pytest.approx(np.abs(err).max(axis=0))
+    assert m["peak_abs_torque_Nm"] == pytest.approx(np.abs(res.tau_a).max(axis=0))
+    assert m["closure_residual_max"] < 1e-12
+    assert m["constraint_force_rms_N"] == pytest.approx(
+        np.linalg.norm(res.multipliers) / np.sqrt(res.multipliers.size)
+    )
     assert m["limit_violation_Nm"] == 0.0
     path = res.save(tmp_path / "run.npz")
     data = np.load(path)
