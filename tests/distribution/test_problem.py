@@ -75,6 +75,7 @@ def test_problem_derived_quantities():
         np.testing.assert_allclose(N.T @ N, np.eye(n_a - m), atol=1e-14)
         np.testing.assert_allclose(J.T @ N, 0.0, atol=1e-13)
         np.testing.assert_allclose(p.particular, np.linalg.pinv(J.T) @ u, atol=1e-13)
+
         # H and c against the objective they stand for: 1/2 t^T H t + c^T t = f(t) - f(0)
         # with f(t) = 1/2 t^T W t + 1/2 |G t - g|^2, at (n_a + 1)(n_a + 2) random points
         # (more than the unknowns of a symmetric H and c), and H symmetric
