@@ -24,7 +24,7 @@ from .adaptive import (
 )
 from .base import SINGULARITY_POLICIES, ControlEvaluation, ControlOutput, HybridControllerBase
 from .computed_torque import ComputedTorqueController
-from .force_law import ForceLaw
+from .force_law import DEFAULT_FORCE_WEIGHT, ForceLaw
 from .inverse_dynamics import InverseDynamics, inverse_dynamics
 from .open_loop import HOLD_RULES, OpenLoop
 from .parameter_geometry import PhysicalGeometry, PhysicalMetric
@@ -33,6 +33,7 @@ from .protocol import ContinuousController, Controller
 __all__ = [
     "DEFAULT_ADAPTATION",
     "DEFAULT_DAMPING_RATE",
+    "DEFAULT_FORCE_WEIGHT",
     "HOLD_RULES",
     "PARAMETER_GEOMETRIES",
     "SINGULARITY_POLICIES",

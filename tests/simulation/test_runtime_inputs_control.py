@@ -235,6 +235,7 @@ ENTRIES += [
 # (entry, bad value) pairs that are valid inputs, with the reason (the docstrings say so)
 ACCEPTED: dict[tuple[str, str], str] = {
     ("ForceLaw:weight", "zero"): "0: the paper's minimum-norm torques",
+    ("ForceLaw:weight", "None"): "None: 0 without a desired force, DEFAULT_FORCE_WEIGHT with",
     ("ForceLaw:gain", "zero"): "0: feed-forward only",
     ("ForceLaw:gain", "negative"): "K_f of any sign: the docstring sets no sign (a matrix)",
     ("ForceLaw:A_f", "negative"): "-1: a scalar A_f is -1 I, Hurwitz",
