@@ -141,3 +141,14 @@ def along_manifold(state: State) -> Callable[[float], State]:
         )
 
     return at
+
+
+@pytest.fixture(params=["fused", "numpy"] if pcontrol.kernels.JIT_ENABLED else ["numpy"])
+def step_path(request, monkeypatch):
+    """Both paths of the control step: controllers built without ``jit=`` take the fused
+    (compiled) step, or, with the default switched off, the plain-numpy reference path."""
+    if request.param == "numpy":
+        import pcontrol.control.base
+
+        monkeypatch.setattr(pcontrol.control.base, "JIT_ENABLED", False)
+    return request.param

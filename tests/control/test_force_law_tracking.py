@@ -56,6 +56,8 @@ from pcontrol import forward_dynamics
 from pcontrol.control import DEFAULT_FORCE_WEIGHT, AdaptiveHybridController, ForceLaw
 from pcontrol.simulation import Simulator
 
+pytestmark = pytest.mark.usefixtures("step_path")  # the fused and the numpy paths
+
 REDUNDANT = [name for name in sorted(pcontrol.bundled_robots()) if pcontrol.load_robot(name).r >= 1]
 A, K = 5.0, 20.0  # the filter's rate a [1/s] (the default A_f = -5) and the gain k [1/s]
 SIZE = 2.0  # |target step| along the commandable directions [N]

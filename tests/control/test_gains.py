@@ -22,6 +22,8 @@ from pcontrol.trajectory import ReferenceSample
 
 from conftest import reachable_states
 
+pytestmark = pytest.mark.usefixtures("step_path")  # the fused and the numpy paths
+
 T = 0.01  # the controllers' default period [s]
 
 
