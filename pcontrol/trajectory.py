@@ -148,10 +148,10 @@ class Sinusoid:
 
     def __init__(
         self,
-        offset: Sequence[float],
-        amplitude: Sequence[float],
-        frequency: Sequence[float],
-        phase: Sequence[float] | None = None,
+        offset: np.ndarray | Sequence[float] | float,
+        amplitude: np.ndarray | Sequence[float],
+        frequency: np.ndarray | Sequence[float],
+        phase: np.ndarray | Sequence[float] | None = None,
     ) -> None:
         self.offset = _coordinates(offset, "offset")
         self.size = self.offset.size

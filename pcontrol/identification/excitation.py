@@ -44,7 +44,7 @@ class FourierTrajectory:
 
     def __init__(
         self,
-        offset: Sequence[float],
+        offset: np.ndarray | Sequence[float],
         amplitudes: np.ndarray,
         phases: np.ndarray,
         base_frequency: float,
@@ -122,8 +122,8 @@ def _table(value: object, name: str, rows: int) -> np.ndarray:
 
 
 def fourier_excitation(
-    offset: Sequence[float],
-    amplitude: float | Sequence[float],
+    offset: np.ndarray | Sequence[float],
+    amplitude: float | np.ndarray | Sequence[float],
     *,
     harmonics: int = 5,
     base_frequency: float = 2.0,
@@ -143,29 +143,29 @@ def fourier_excitation(
     Raises:
         InvalidInputError: Malformed arguments (harmonics 1 .. 100, base_frequency > 0).
     """
-    offset = _offset(offset)
-    m = offset.size
+    centre = _offset(offset)
+    m = centre.size
     if isinstance(amplitude, (list, tuple, np.ndarray)):
         try:
-            amplitude = as_vector(amplitude, m, "amplitude")
+            peaks = as_vector(amplitude, m, "amplitude")
         except InvalidInputError as exc:
             if exc.context.get("expected") == (m,):  # a size mismatch: say with what
                 exc.relocate(suffix=" (the size of offset)")
             raise
     else:
-        amplitude = np.full(m, as_scalar(amplitude, "amplitude"))
-    check_magnitude(amplitude, "amplitude")
-    if (amplitude < 0).any():
+        peaks = np.full(m, as_scalar(amplitude, "amplitude"))
+    check_magnitude(peaks, "amplitude")
+    if (peaks < 0).any():
         raise InvalidInputError(
-            f"amplitude must be >= 0 (a peak excursion), got {brief(amplitude)}",
+            f"amplitude must be >= 0 (a peak excursion), got {brief(peaks)}",
             name="amplitude",
             expected=">= 0",
-            received=amplitude,
+            received=peaks,
         )
     harmonics = as_integer(harmonics, "harmonics", minimum=1, maximum=100)
     seed = as_integer(seed, "seed", minimum=0, maximum=2**63 - 1)
     rng = np.random.default_rng(seed)
     raw = rng.uniform(0.2, 1.0, (m, harmonics)) / np.arange(1, harmonics + 1)
-    raw *= (amplitude / raw.sum(axis=1))[:, None]
+    raw *= (peaks / raw.sum(axis=1))[:, None]
     phases = rng.uniform(0.0, 2.0 * np.pi, (m, harmonics))
-    return FourierTrajectory(offset, raw, phases, base_frequency)
+    return FourierTrajectory(centre, raw, phases, base_frequency)

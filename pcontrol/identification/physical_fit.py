@@ -150,7 +150,7 @@ def physical_fit(
     regular.append(cp.sum_squares(cp.multiply(1.0 / arm_ref, arm - prior[10 * nb :])))
     constraints.append(arm >= 0)
     problem = cp.Problem(cp.Minimize(misfit + _DELTA * cp.sum(regular)), constraints)
-    last_error: Exception | None = None
+    last_error: BaseException | None = None
     for name in candidates:
         try:
             problem.solve(solver=name)

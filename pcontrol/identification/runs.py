@@ -205,8 +205,8 @@ def energy_rows(
     q_a = np.asarray(q)[:, robot.qidx_a]
     tau = run.tau_a[:-1] if hold else 0.5 * (run.tau_a[:-1] + run.tau_a[1:])
     work = np.concatenate([[0.0], np.cumsum(np.einsum("ki,ki->k", tau, np.diff(q_a, axis=0)))])
-    e = np.asarray(e)
-    return e[interval:] - e[:-interval], work[interval:] - work[:-interval]
+    energies = np.asarray(e)
+    return energies[interval:] - energies[:-interval], work[interval:] - work[:-interval]
 
 
 def dynamic_rows(

@@ -259,7 +259,9 @@ class ClosureKinematics:
             (w, 2) int: [frame 1, frame 2] indices of each weld.
         """
         frames = list(self._frame_ids)
-        rows, row_weld, welds = [], [], []
+        rows: list[tuple[int, int, int]] = []
+        row_weld: list[int] = []
+        welds: list[tuple[int, int]] = []
         for ci in self._resolved:
             i1, i2 = frames.index(ci.frame1), frames.index(ci.frame2)
             weld = -1

@@ -97,7 +97,8 @@ def forward_dynamics(
             expected="tau_a or tau",
             received=(tau_a is not None, tau is not None),
         )
-    tau = state.generalized_torque(tau_a) if tau is None else as_vector(tau, robot.n, "tau")
+    # exactly one is given: tau_a is None exactly when tau is not
+    tau = as_vector(tau, robot.n, "tau") if tau_a is None else state.generalized_torque(tau_a)
     J, J_dot_qd = state.J, state.J_dot @ state.theta_dot
     bias = state.nonlinear_effects + state.M @ J_dot_qd
     theta_ddot = np.linalg.solve(state.M_bar, J.T @ (tau - bias))
@@ -164,25 +165,25 @@ class PinocchioConstraintSolver:
         mu = as_scalar(mu, "mu", minimum=0.0, strict=True, maximum=1.0)
         accuracy = as_scalar(accuracy, "accuracy", minimum=0.0, strict=True)
         max_iterations = as_integer(max_iterations, "max_iterations", minimum=1, maximum=10_000)
-        if baumgarte is not None:
-            baumgarte = as_vector(baumgarte, 2, "baumgarte")
-            check_magnitude(baumgarte, "baumgarte", unit="1/s^2, 1/s")
-            if (baumgarte < 0).any():
+        gains_pd = None if baumgarte is None else as_vector(baumgarte, 2, "baumgarte")
+        if gains_pd is not None:
+            check_magnitude(gains_pd, "baumgarte", unit="1/s^2, 1/s")
+            if (gains_pd < 0).any():
                 raise InvalidInputError(
-                    f"baumgarte gains (Kp, Kd) must be >= 0, got {baumgarte}",
+                    f"baumgarte gains (Kp, Kd) must be >= 0, got {gains_pd}",
                     name="baumgarte",
                     expected=">= 0",
-                    received=baumgarte,
+                    received=gains_pd,
                 )
         self.robot = robot
         self.data = robot.model.createData()
         self.models = pin.StdVec_RigidConstraintModel()
         for c in robot.kinematics.pinocchio_constraints:
             self.models.append(pin.RigidConstraintModel(c))
-        if baumgarte is not None:
+        if gains_pd is not None:
             for c in self.models:
                 gains = c.m_baumgarte_parameters
-                gains.Kp, gains.Kd = float(baumgarte[0]), float(baumgarte[1])
+                gains.Kp, gains.Kd = float(gains_pd[0]), float(gains_pd[1])
                 c.setBaumgarteCorrectorParameters(gains)
         self.datas = pin.StdVec_RigidConstraintData()
         for c in self.models:

@@ -208,8 +208,10 @@ def _contained(
         resolved = target.resolve()
         allowed = [base.resolve(), *roots]
     except (OSError, RuntimeError) as exc:  # too long, a loop of symbolic links
+        # Python < 3.13 reports a loop of symbolic links as a RuntimeError (no strerror)
+        reason = exc.strerror if isinstance(exc, OSError) else None
         raise source.error(
-            el, f"included file {file!r} cannot be resolved: {exc.strerror or exc}"
+            el, f"included file {file!r} cannot be resolved: {reason or exc}"
         ) from None
     if not any(resolved == root or resolved.is_relative_to(root) for root in allowed):
         raise source.error(
@@ -232,6 +234,11 @@ def _contained(
             reason=exc.reason,
         ) from None
     return resolved
+
+
+def _one_source(source: Source) -> Callable[[etree._Element], Source]:
+    """The ``source_of`` of a tree whose elements all come from one file (internal)."""
+    return lambda _el: source
 
 
 def _urdf_include_path(el: etree._Element, source: Source, roots: Sequence[Path]) -> Path:
@@ -286,7 +293,7 @@ def apply_includes(
                 included, "the included file is not a URDF (its root element is not <robot>)"
             )
         check_numbers(included, inc)
-        check_structure(included, lambda _el, inc=inc: inc)
+        check_structure(included, _one_source(inc))
         if not allow_nonphysical:
             check_inertials(included, inc)
         links = {x.get("name") for x in root.iter("link")}

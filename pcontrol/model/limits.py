@@ -78,7 +78,7 @@ def resolve_torque_limits(
         lower, upper = -effort, effort
     bad = np.flatnonzero(lower > upper)
     if bad.size:
-        names = [actuated[i] for i in bad]
+        names = [actuated[i] for i in bad.tolist()]
         raise InvalidInputError(
             f"{where}: lower torque limit above the upper one for {names}: "
             f"lower={lower[bad]}, upper={upper[bad]}",

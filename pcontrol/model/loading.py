@@ -133,8 +133,11 @@ def read_robot(
     """
     check_options(robot_options, LOAD_OPTIONS, "load_robot")
     variant = None if variant is None else as_text(variant, "variant")
-    if gravity is not None:
-        gravity = check_magnitude(as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2")
+    gravity_vector = (
+        None
+        if gravity is None
+        else check_magnitude(as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2")
+    )
     if independent is not None:
         independent = as_names(independent, "independent", split=True)
     allow_nonphysical = as_flag(allow_nonphysical, "allow_nonphysical")
@@ -185,7 +188,9 @@ def read_robot(
         spec["actuated_joints"] = as_names(actuated, "actuated", split=True)
         spec.pop("torque_limits", None)  # the model's efforts unless given
     variants = spec.pop("variant_table")
-    from_file = {key for key in ("gravity", "torque_limits", "home", "reference") if key in spec}
+    from_file: set[str] = {
+        key for key in ("gravity", "torque_limits", "home", "reference") if key in spec
+    }
     if variant is not None:
         if variant not in variants:
             raise UnknownNameError("variant", variant, variants, where=str(path))
@@ -194,8 +199,8 @@ def read_robot(
             spec["gravity"] = changes["gravity"]
         if "effort" in changes:
             spec["torque_limits"] = changes["effort"]
-    if gravity is not None:
-        spec["gravity"] = gravity
+    if gravity_vector is not None:
+        spec["gravity"] = gravity_vector
         from_file.discard("gravity")
     if torque_limits is not None:
         spec["torque_limits"] = torque_limits

@@ -46,7 +46,7 @@ _POSE = {
     "xyaxes": {"count": 6},
     "zaxis": {"count": 3, "nonzero": True},
 }
-_ACTUATOR = {
+_ACTUATOR: dict[str, dict] = {
     "gear": {"count": (1, 6)},
     "ctrlrange": {"count": 2, **_ANY},
     "forcerange": {"count": 2, **_ANY},

@@ -47,7 +47,7 @@ type hints only).
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -112,7 +112,7 @@ def _num(x: float) -> str:
     return repr(float(x)) if x != 0 else "0"
 
 
-def _nums(values: Sequence[float]) -> str:
+def _nums(values: Iterable[float]) -> str:
     return " ".join(_num(v) for v in values)
 
 

@@ -267,7 +267,9 @@ def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-
     return problems
 
 
-def require_physical(model: pin.Model, p: np.ndarray, name: str = "p") -> np.ndarray:
+def require_physical(
+    model: pin.Model, p: np.ndarray | Sequence[float], name: str = "p"
+) -> np.ndarray:
     """``p`` checked by :func:`physical_consistency`, or an ``InvalidInputError`` naming why.
 
     Args:

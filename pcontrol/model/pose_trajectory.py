@@ -188,9 +188,9 @@ class PoseTrajectory:
     def sinusoid(
         cls,
         base: Any,
-        amplitude: Sequence[float],
-        frequency: Sequence[float],
-        phase: Sequence[float] | None = None,
+        amplitude: np.ndarray | Sequence[float],
+        frequency: np.ndarray | Sequence[float],
+        phase: np.ndarray | Sequence[float] | None = None,
     ) -> PoseTrajectory:
         """Sinusoids of the six coordinates about the base pose.
 

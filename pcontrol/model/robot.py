@@ -240,8 +240,8 @@ class Robot(RobotDescription):
 
     def with_gravity(self, gravity: Sequence[float]) -> Robot:
         """A copy with another gravity vector (3,) [m/s^2] (magnitude <= 1e6)."""
-        gravity = check_magnitude(as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2")
-        return self._replace(gravity=gravity)
+        vector = check_magnitude(as_vector(gravity, 3, "gravity"), "gravity", unit="m/s^2")
+        return self._replace(gravity=vector)
 
     def with_torque_limits(self, limits: Any) -> Robot:
         """A copy with other actuator limits (the constructor's ``torque_limits`` forms).

@@ -34,6 +34,7 @@ is computed. Internal callers whose states are on the loops by construction
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
@@ -125,8 +126,8 @@ class State:
     def __init__(
         self,
         robot: Robot,
-        q: np.ndarray,
-        v: np.ndarray | None = None,
+        q: np.ndarray | Sequence[float],
+        v: np.ndarray | Sequence[float] | None = None,
         *,
         data: pin.Data | None = None,
         closure_tolerance: ClosureTolerance | None = None,

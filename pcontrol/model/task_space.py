@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import bisect
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 import numpy as np
 import pinocchio as pin
@@ -235,9 +235,10 @@ class TaskSpace:
             if self.dimension == 3:
                 e[2] = (e[2] + np.pi) % (2.0 * np.pi) - np.pi
             return e, self.T @ J
-        R, R_d = placement.rotation, target.rotation
+        pose = cast(pin.SE3, target)  # spatial: self.target gave an SE3
+        R, R_d = placement.rotation, pose.rotation
         relative = R_d.T @ R
-        e = np.concatenate([placement.translation - target.translation, R_d @ pin.log3(relative)])
+        e = np.concatenate([placement.translation - pose.translation, R_d @ pin.log3(relative)])
         de = np.vstack([J[:3], R_d @ pin.Jlog3(relative) @ R.T @ J[3:]])
         rows = list(_ROWS[self.kind, self.components])
         return e[rows], de[rows]

@@ -135,7 +135,6 @@ SPEC_ATTRIBUTES: dict[str, tuple[str, ...]] = {
 """The elements of ``pcontrol:closed_chain`` and their attributes."""
 _HOME_JOINT = ("name", "position")
 _SINGLE = ("independent", "gravity", "home", "reference")
-_ANY = {"magnitude": None}
 _NAMED = re.compile(r"\b(Link|link|Joint|joint) \[([^\]]+)\]")
 
 
@@ -348,7 +347,7 @@ def _read_spec(
                     name=name,
                     frame1=frame_names[0],
                     frame2=frame_names[1],
-                    kind=el.get("type", "point"),  # type: ignore[arg-type]
+                    kind=el.get("type", "point"),
                     rows=None if rows is None else tuple(rows.split()),
                 )
             )
@@ -366,11 +365,11 @@ def _read_spec(
                 raise source.error(
                     el, "<actuator> gives both effort and lower/upper; give one of them"
                 )
-            effort = float(numbers(el, "effort", source, 1, minimum=0.0, **_ANY)[0])
+            effort = float(numbers(el, "effort", source, 1, minimum=0.0, magnitude=None)[0])
             lo, hi = -effort, effort
         elif el.get("lower") is not None or el.get("upper") is not None:
-            lo = float(numbers(el, "lower", source, 1, **_ANY)[0])
-            hi = float(numbers(el, "upper", source, 1, **_ANY)[0])
+            lo = float(numbers(el, "lower", source, 1, magnitude=None)[0])
+            hi = float(numbers(el, "upper", source, 1, magnitude=None)[0])
             if lo > hi:
                 raise source.error(
                     el, f"<actuator> lower limit {lo:g} above its upper limit {hi:g}"
@@ -434,7 +433,9 @@ def _read_spec(
         if el.get("gravity") is not None:
             changes["gravity"] = numbers(el, "gravity", source, 3)
         if el.get("effort") is not None:
-            changes["effort"] = float(numbers(el, "effort", source, 1, minimum=0.0, **_ANY)[0])
+            changes["effort"] = float(
+                numbers(el, "effort", source, 1, minimum=0.0, magnitude=None)[0]
+            )
         variants[name] = changes
     spec["variant_table"] = variants
     spec["variants"] = tuple(variants)

@@ -224,13 +224,13 @@ def check_structure(root: etree._Element, source_of: Callable[[etree._Element], 
         parent_of[ends["child"]] = ends["parent"]
     roots = [link for link in links if link not in parent_of]
     if len(roots) != 1:
-        shown = [link for link in roots if source_of(links[link]).quote]
+        quotable = [link for link in roots if source_of(links[link]).quote]
         raise main.error(
             root,
             f"the links form {len(roots)} trees (root links: "
-            f"{', '.join(shown[:10]) or 'in included files'}); a URDF has exactly one root "
+            f"{', '.join(quotable[:10]) or 'in included files'}); a URDF has exactly one root "
             "link",
-            roots=tuple(shown),
+            roots=tuple(quotable),
         )
     for link in links:  # a cycle would never reach the root
         seen = {link}

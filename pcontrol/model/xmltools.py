@@ -22,9 +22,10 @@ import errno
 import os
 import re
 import stat
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, overload
 
 import numpy as np
 from lxml import etree
@@ -266,8 +267,35 @@ def numbers(
     return values
 
 
+@overload
 def optional_numbers(
-    element: etree._Element, attribute: str, source: Source, *args, default=None, **kwargs
+    element: etree._Element,
+    attribute: str,
+    source: Source,
+    *args: Any,
+    default: None = None,
+    **kwargs: Any,
+) -> np.ndarray | None: ...
+
+
+@overload
+def optional_numbers(
+    element: etree._Element,
+    attribute: str,
+    source: Source,
+    *args: Any,
+    default: np.ndarray | Sequence[float],
+    **kwargs: Any,
+) -> np.ndarray: ...
+
+
+def optional_numbers(
+    element: etree._Element,
+    attribute: str,
+    source: Source,
+    *args: Any,
+    default: np.ndarray | Sequence[float] | None = None,
+    **kwargs: Any,
 ) -> np.ndarray | None:
     """As :func:`numbers` for an optional attribute: ``default`` when it is absent."""
     if element.get(attribute) is None:

@@ -146,9 +146,9 @@ def _bundled(name: str, fmt: str) -> str:
         )
     if name in ("3rrr", "4rrr"):
         n = int(name[0])
-        builder = planar_platform_urdf if fmt == "urdf" else planar_platform_mjcf
+        platform_builder = planar_platform_urdf if fmt == "urdf" else planar_platform_mjcf
         pivots, points = _platform_geometry(n)
-        return builder(
+        return platform_builder(
             pivots,
             points,
             platform_mass=0.3 if n == 3 else 0.4,

@@ -28,11 +28,12 @@ import numpy as np
 
 from ..model.robot import Robot
 from ..model.urdf import SPEC_NAMESPACE
-from ..validation import as_vector, check_magnitude, check_options
+from ..validation import check_options
 from .planar_parts import (
     Body,
     Leg,
     bind_options,
+    gravity_option,
     leg_count,
     legs_index,
     load_urdf_text,
@@ -82,7 +83,7 @@ class _PlanarLegs:
 def _planar_legs(
     pivots: Any,
     *,
-    end_effector: Sequence[float],
+    end_effector: np.ndarray | Sequence[float],
     proximal_length: Any,
     distal_length: Any,
     proximal_mass: Any,
@@ -123,9 +124,7 @@ def _planar_legs(
         )[0],
         radius=positive_float(rod_radius, "rod_radius"),
         independent=() if chosen is None else tuple(f"theta{i + 1}" for i in chosen),
-        gravity=tuple(
-            float(g) for g in check_magnitude(as_vector(gravity, 3, "gravity"), "gravity")
-        ),
+        gravity=gravity_option(gravity),
         reference=reference_arrays(reference_amplitude, reference_frequency, 2),
         description=text_option(description, "description", optional=True),
     )
@@ -134,7 +133,7 @@ def _planar_legs(
 def planar_legs_urdf(
     pivots: Sequence[Sequence[float]] | np.ndarray,
     *,
-    end_effector: Sequence[float] = (0.0, 0.0),
+    end_effector: np.ndarray | Sequence[float] = (0.0, 0.0),
     proximal_length: float | Sequence[float] = 0.25,
     distal_length: float | Sequence[float] = 0.25,
     proximal_mass: float | Sequence[float] = 0.3,
@@ -360,9 +359,9 @@ def planar_legs(
     check_options(options, _URDF_OPTIONS, "planar_legs")
     options.setdefault("name", f"planar_legs_{n}")
     options.setdefault("independent", None)
-    end_effector = point(end_effector, "end_effector")
-    pivots = regular_pivots(n, positive_float(radius, "radius"), end_effector, phase)
-    text = planar_legs_urdf(pivots, end_effector=end_effector, **options)
+    centre = point(end_effector, "end_effector")
+    pivots = regular_pivots(n, positive_float(radius, "radius"), centre, phase)
+    text = planar_legs_urdf(pivots, end_effector=centre, **options)
     return load_urdf_text(text, options["name"], f"pcontrol.robots.planar_legs({n})")
 
 

@@ -21,7 +21,7 @@ import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -113,7 +113,7 @@ def two_link_inverse_kinematics(
 
 
 def regular_pivots(
-    n: int, radius: float, centre: Sequence[float] = (0.0, 0.0), phase: float = 0.0
+    n: int, radius: float, centre: np.ndarray | Sequence[float] = (0.0, 0.0), phase: float = 0.0
 ) -> np.ndarray:
     """N points evenly on a circle: ``centre + radius (cos a_i, sin a_i)``.
 
@@ -132,12 +132,12 @@ def regular_pivots(
     """
     n = as_integer(n, "n", minimum=1, maximum=10_000)
     radius = positive_float(radius, "radius")
-    centre = point(centre, "centre")
+    middle = point(centre, "centre")
     phase = as_scalar(phase, "phase", minimum=-1e6, maximum=1e6)
     angles = phase + 2.0 * np.pi * np.arange(n) / n
     unit = np.column_stack([np.cos(angles), np.sin(angles)])
     unit[np.abs(unit) < 1e-15] = 0.0  # cos(pi / 2) is 6e-17: keep the files readable
-    return centre + radius * unit
+    return middle + radius * unit
 
 
 def wrap_angle(angle: float) -> float:
@@ -361,9 +361,23 @@ def leg_count(n_legs: Any, minimum: int) -> int:
     return as_integer(n_legs, "n_legs", minimum=minimum, maximum=64)
 
 
+@overload
+def text_option(value: Any, name: str, *, optional: Literal[False] = False) -> str: ...
+
+
+@overload
+def text_option(value: Any, name: str, *, optional: bool) -> str | None: ...
+
+
 def text_option(value: Any, name: str, *, optional: bool = False) -> str | None:
     """A name or description: a non-empty string (or None when optional)."""
     return None if value is None and optional else as_text(value, name)
+
+
+def gravity_option(value: Any) -> tuple[float, float, float]:
+    """A gravity vector (3,) [m/s^2], magnitudes <= 1e6, as floats."""
+    g = check_magnitude(as_vector(value, 3, "gravity"), "gravity")
+    return float(g[0]), float(g[1]), float(g[2])
 
 
 def load_urdf_text(text: str, name: str, source: str, **robot_options: Any) -> Robot:

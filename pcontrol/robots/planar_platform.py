@@ -26,12 +26,13 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..model.robot import Robot
 from ..model.urdf import SPEC_NAMESPACE
-from ..validation import as_scalar, as_vector, check_magnitude, check_options
+from ..validation import as_scalar, check_options
 from .planar_parts import (
     PLATFORM_OFFSET,
     Body,
     Leg,
     bind_options,
+    gravity_option,
     leg_count,
     legs_index,
     load_urdf_text,
@@ -149,9 +150,7 @@ def _planar_platform(
         platform=platform,
         radius=positive_float(rod_radius, "rod_radius"),
         independent=() if chosen is None else tuple(f"theta{i + 1}" for i in chosen),
-        gravity=tuple(
-            float(g) for g in check_magnitude(as_vector(gravity, 3, "gravity"), "gravity")
-        ),
+        gravity=gravity_option(gravity),
         reference=reference_arrays(reference_amplitude, reference_frequency, 3),
         description=text_option(description, "description", optional=True),
     )

@@ -189,7 +189,7 @@ def mjcf_leg_open(leg: Leg, radius: float, distal_body: Body, indent: str) -> li
 
 
 def mjcf_tail(
-    connects: list[tuple[str, str, str, Sequence[float]]],
+    connects: Sequence[tuple[str, str, str, Sequence[float]]],
     legs: list[Leg],
     qpos: list[float],
     independent: Sequence[str],

@@ -37,7 +37,7 @@ six of the leg lengths.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -168,7 +168,7 @@ def _num(x: float) -> str:
     return "0" if text in ("-0", "0") else text
 
 
-def _vec(values: Sequence[float]) -> str:
+def _vec(values: Iterable[float]) -> str:
     return " ".join(_num(v) for v in values)
 
 

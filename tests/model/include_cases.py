@@ -197,6 +197,17 @@ def include_cases() -> list[Case]:
             setup=lambda d: (d / "robot" / "extra.urdf").symlink_to(d / "outside" / "extra.urdf"),
         )
     )
+    # a loop of symbolic links: Python < 3.13 resolves it to a RuntimeError (no strerror)
+    cases.append(
+        Case(
+            "include-symlink-loop",
+            {"robot.urdf": with_include("loop.urdf")},
+            "robot.urdf",
+            ("included file 'loop.urdf' cannot be resolved",),
+            line,
+            setup=lambda d: (d / "loop.urdf").symlink_to(d / "loop.urdf"),
+        )
+    )
     cases.append(
         Case(
             "include-package-traversal",
@@ -315,6 +326,16 @@ def include_cases() -> list[Case]:
             ("included file not found",),
             mline,
             error_file="part.xml",
+        )
+    )
+    cases.append(
+        Case(
+            "mjcf-include-symlink-loop",
+            {"robot.xml": mjcf_with_include("loop.xml")},
+            "robot.xml",
+            ("included file 'loop.xml' cannot be resolved",),
+            mline,
+            setup=lambda d: (d / "loop.xml").symlink_to(d / "loop.xml"),
         )
     )
     cases.append(
