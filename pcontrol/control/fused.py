@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 import pinocchio as pin
@@ -369,7 +369,7 @@ class FusedStep:
             return output
         return output, np.concatenate([self.p_dot, self.e_f_dot])
 
-    def _policy(self) -> Conditioning | bool | None:
+    def _policy(self) -> Conditioning | Literal[False] | None:
         """The singularity policy on the computed condition numbers (False: damped step)."""
         policy = self.controller.singularity_policy
         if policy == "ignore":

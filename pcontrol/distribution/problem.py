@@ -296,7 +296,8 @@ class DistributionProblem:
                     expected="None when G is None",
                     received=np.shape(g),
                 )
-            G_arr, g_arr = np.zeros((0, n_a)), np.zeros(0)
+            G_arr: np.ndarray = np.zeros((0, n_a))
+            g_arr = np.zeros(0)
         else:
             G_arr = as_real_array(G, "G", (1, 2))
             if G_arr.ndim == 1 and G_arr.shape == (n_a,):

@@ -249,7 +249,8 @@ class SimulationLoops:
                         tau = self._joint_torques(tau_a, ts, s.q, s.v)
                         return np.concatenate([z[m:], forward_dynamics(s, tau=tau).theta_ddot])
 
-                    k1 = np.concatenate([y[m:], fd.theta_ddot])  # the first stage is known
+                    # the first stage is known (later substeps compute theirs)
+                    k1: np.ndarray | None = np.concatenate([y[m:], fd.theta_ddot])
                     self._now = t + period  # the instant the integration must reach
                     for sub in range(self.substeps):
                         y = rk4(deriv, t + sub * h, y, h, k1=k1)
@@ -385,7 +386,8 @@ class SimulationLoops:
                         tau = self._joint_torques(tau_a, ts, z[:nq], z[nq:])
                         return np.concatenate([z[nq:], solver(z[:nq], z[nq:], tau).q_ddot])
 
-                    k1 = np.concatenate([v, dyn.q_ddot])  # the first stage is known
+                    # the first stage is known (later substeps compute theirs)
+                    k1: np.ndarray | None = np.concatenate([v, dyn.q_ddot])
                     self._now = t + period
                     for sub in range(self.substeps):
                         y = rk4(deriv, t + sub * h, y, h, k1=k1, add=on_manifold)
@@ -412,7 +414,7 @@ class SimulationLoops:
         plant.start(self._guess, theta_dot)
         n_x = ctrl.internal_state.size
         y = np.concatenate([theta, theta_dot, ctrl.internal_state])
-        last_force = [None]
+        last_force: list[np.ndarray | None] = [None]
 
         def closed_loop(t, z):
             """The plant and the law at (t, z): output, x_dot, theta_ddot, lambda."""
@@ -480,7 +482,7 @@ class SimulationLoops:
         ctrl, h, m = self.controller, self.plant_step, self.plant.m
         n_x = ctrl.internal_state.size
         y = np.concatenate([theta, theta_dot, ctrl.internal_state])
-        last_force = [None]
+        last_force: list[np.ndarray | None] = [None]
 
         def closed_loop(t, z):
             """Plant and controller at (t, z): state, controller evaluation, dynamics."""
