@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import pickle
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any
 
 __all__ = [
     "AssemblyError",
@@ -47,8 +47,6 @@ __all__ = [
     "SolverNotInstalledError",
     "UnknownNameError",
 ]
-
-_Error = TypeVar("_Error", bound="PControlError")
 
 
 class PControlError(Exception):
@@ -71,8 +69,8 @@ class PControlError(Exception):
         def __getattr__(self, name: str) -> Any: ...
 
     def relocate(
-        self: _Error, prefix: str | None = None, suffix: str | None = None, **context: Any
-    ) -> _Error:
+        self, prefix: str | None = None, suffix: str | None = None, **context: Any
+    ) -> PControlError:
         """Prefix (e.g. with ``path:line``) or extend the message and add attributes, in place.
 
         Used by the readers to say where in a file an error raised deeper comes from.

@@ -88,7 +88,8 @@ class Source:
     ) -> UnknownNameError:
         """An :class:`UnknownNameError` at an element (with ``path`` and ``line``)."""
         error = UnknownNameError(kind, name, valid, where=self.at(el))
-        return error.relocate(path=str(self.path), line=el.sourceline if el is not None else None)
+        error.relocate(path=str(self.path), line=el.sourceline if el is not None else None)
+        return error
 
     def error(
         self, el: etree._Element | None, text: str, /, **context: object
