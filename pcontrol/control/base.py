@@ -546,7 +546,7 @@ class HybridControllerBase:
         cfg = self.cfg
         robot = cfg.robot
         G = g = None
-        rho = cfg.force_law.weight
+        rho = cfg.force_law.rho
         if rho > 0:
             qdd_ref = state.J @ a_ref + state.J_dot @ state.theta_dot
             h_hat = state.regressor_full(state.v, qdd_ref) @ p_hat

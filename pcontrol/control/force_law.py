@@ -91,6 +91,11 @@ class ForceLaw:
         if self.desired is not None and not callable(self.desired):
             as_vector(self.desired, k, "desired")
 
+    @property
+    def rho(self) -> float:
+        """The weight rho >= 0 [m^2] in force (``weight`` after its default is resolved)."""
+        return float(self.weight or 0.0)  # a number after __post_init__
+
     def desired_at(self, t: float, k: int) -> np.ndarray:
         """lambda_d(t) (k,) [N].
 

@@ -117,7 +117,7 @@ class FusedStep:
         gamma_diag = gamma_inv if gamma_inv.ndim == 1 else np.zeros(n_p)
         gamma_full = gamma_inv if gamma_inv.ndim == 2 else np.zeros((0, 0))
         lower, upper = robot.torque_lower, robot.torque_upper
-        rho = float(cfg.force_law.weight)
+        rho = cfg.force_law.rho
         plain = cfg.W is None and rho == 0.0
         rows, cols = np.triu_indices(n_a)
         order = np.lexsort((rows, cols))
@@ -435,7 +435,7 @@ class FusedStep:
         cfg = self.controller.cfg
         robot = self.robot
         G = g = None
-        rho = cfg.force_law.weight
+        rho = cfg.force_law.rho
         if rho > 0:
             scale = np.sqrt(rho)
             G = scale * self.La
