@@ -43,7 +43,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, SolverNotInstalledError
 from ..model import ClosureTolerance, Robot, State
-from ..model.mjcf_export import DEFAULT_TIMESTEP, mjcf_joints, mjcf_string
+from ..model.mjcf_export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, mjcf_joints, mjcf_string
 from ..validation import LARGEST, as_scalar, as_vector
 
 __all__ = ["MujocoPlant", "import_mujoco"]
@@ -73,8 +73,15 @@ class MujocoPlant:
         timestep: MuJoCo's time step [s], in (0, 1].
         xml: An MJCF text to simulate instead of the export (it must name the robot's
             joints and actuate its actuated joints in order, as the export does).
-        **export_options: Passed to :func:`~pcontrol.model.mjcf_export.mjcf_string`
-            (``integrator``, ``solref``, ``solimp``, ``joint_limits``, ...).
+        integrator: MuJoCo's integrator (``"RK4"``, ``"Euler"``, ``"implicitfast"``, ...).
+        solref: The loop equalities' ``solref`` (default: 2 time steps, damping ratio 1).
+        solimp: Their ``solimp`` (default near-rigid, :data:`~pcontrol.model.mjcf_export.
+            DEFAULT_SOLIMP`).
+        joint_limits: Write the joints' position limits.
+        solver_tolerance: MuJoCo's solver tolerance.
+
+    The last five are the export's (:func:`~pcontrol.model.mjcf_export.mjcf_string`), unused
+    with ``xml``.
 
     Attributes:
         robot: The robot.
@@ -92,7 +99,11 @@ class MujocoPlant:
         *,
         timestep: float = DEFAULT_TIMESTEP,
         xml: str | None = None,
-        **export_options: Any,
+        integrator: str = "RK4",
+        solref: Sequence[float] | None = None,
+        solimp: Sequence[float] = DEFAULT_SOLIMP,
+        joint_limits: bool = True,
+        solver_tolerance: float = 1e-12,
     ) -> None:
         if not isinstance(robot, Robot):
             raise InvalidInputError(
@@ -105,7 +116,17 @@ class MujocoPlant:
         mujoco = import_mujoco()
         self._mujoco = mujoco
         self.robot = robot
-        self.xml = mjcf_string(robot, timestep=timestep, **export_options) if xml is None else xml
+        if xml is None:
+            xml = mjcf_string(
+                robot,
+                timestep=timestep,
+                integrator=integrator,
+                solref=solref,
+                solimp=solimp,
+                joint_limits=joint_limits,
+                solver_tolerance=solver_tolerance,
+            )
+        self.xml = xml
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         model = robot.model
