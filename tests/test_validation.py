@@ -28,6 +28,11 @@ from pcontrol.validation import (
 NOT_REAL = [None, "1.5", "abc", True, np.bool_(False), 1 + 2j, {"a": 1}, object(), [1, None]]
 
 
+def _id(value: object) -> str:
+    """A test id that is the same in every process (an object's repr has its address)."""
+    return "object()" if type(value) is object else repr(value)
+
+
 def _refused(fn, value, name="x"):
     with pytest.raises(InvalidInputError) as info:
         fn(value)
@@ -37,7 +42,7 @@ def _refused(fn, value, name="x"):
     return err
 
 
-@pytest.mark.parametrize("value", NOT_REAL, ids=repr)
+@pytest.mark.parametrize("value", NOT_REAL, ids=_id)
 def test_as_vector_refuses_what_is_not_real(value):
     _refused(lambda v: as_vector(v, 1, "x"), value)
     _refused(lambda v: as_vector([v, 1.0], 2, "x"), value)
@@ -62,7 +67,7 @@ def test_as_vector_shapes_and_finiteness():
     _refused(lambda v: as_vector(v, 2, "x", allow_inf=True), [1.0, np.nan])
 
 
-@pytest.mark.parametrize("value", NOT_REAL, ids=repr)
+@pytest.mark.parametrize("value", NOT_REAL, ids=_id)
 def test_as_scalar_refuses_what_is_not_real(value):
     _refused(lambda v: as_scalar(v, "x"), value)
 
