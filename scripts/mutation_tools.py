@@ -1,0 +1,296 @@
+"""Helpers of scripts/mutation.sh: the modules to mutate, a scratch project, the summary.
+
+``python scripts/mutation_tools.py modules [--base REF] [PATH ...]``
+    The core modules named (files or folders), or those changed since ``REF``'s merge-base.
+``python scripts/mutation_tools.py prepare WORK MODULE ...``
+    A copy of the project in ``WORK`` whose ``[tool.mutmut]`` mutates only ``MODULE ...``
+    against their own tests (:data:`TESTS`).
+``python scripts/mutation_tools.py recheck WORK``
+    Every surviving mutant re-run against the whole test selection (mutmut runs only the
+    tests that called the mutated function, and a session fixture's calls count for the
+    first test that asked for it).
+``python scripts/mutation_tools.py summary WORK [--out FILE]``
+    Per module: killed, survived, equivalent (the mutants listed in docs/testing.md), the
+    score over the non-equivalent ones; the survivors with their diffs.
+
+The run itself is ``mutmut run`` in ``WORK`` (scripts/mutation.sh). Documented in
+docs/testing.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+CORE = ("pcontrol/model", "pcontrol/distribution", "pcontrol/control", "pcontrol/simulation")
+TESTS = {
+    "pcontrol/model": ["tests/model"],
+    "pcontrol/distribution": ["tests/distribution"],
+    "pcontrol/control": ["tests/control"],
+    "pcontrol/simulation": ["tests/simulation"],
+}
+"""The tests each core subpackage's mutants run against (mutmut narrows them per mutant)."""
+EQUIVALENT = re.compile(r"`(pcontrol\.[\w.ǁ]+__mutmut_\d+)`")
+KILLED = {1, 3}
+
+
+def _core_module(path: str) -> bool:
+    return path.endswith(".py") and any(path.startswith(c + "/") for c in CORE)
+
+
+def modules(paths: list[str], base: str) -> list[str]:
+    """The core modules of ``paths`` (files or folders), else those changed since ``base``.
+
+    Args:
+        paths: Module files or folders, relative to the project root.
+        base: A git reference; the changes since its merge-base with HEAD count (the work
+            tree's included).
+
+    Returns:
+        Sorted module paths (``pcontrol/<subpackage>/<module>.py``).
+    """
+    found: set[str] = set()
+    if paths:
+        for given in paths:
+            path = Path(given)
+            path = path.resolve().relative_to(ROOT) if path.is_absolute() else path
+            full = ROOT / path
+            if full.is_dir():
+                found |= {str(p.relative_to(ROOT)) for p in full.rglob("*.py")}
+            elif full.is_file():
+                found.add(str(path))
+            else:
+                sys.exit(f"mutation: no such module or folder: {given}")
+        rejected = sorted(p for p in found if not _core_module(p))
+        if rejected:
+            sys.exit(f"mutation: not a core module ({', '.join(CORE)}): {', '.join(rejected)}")
+    else:
+        merge_base = _git("merge-base", "HEAD", base).strip()
+        changed = _git("diff", "--name-only", merge_base, "--", *CORE).split()
+        changed += _git("ls-files", "--others", "--exclude-standard", "--", *CORE).split()
+        found = {p for p in changed if _core_module(p) and (ROOT / p).is_file()}
+    return sorted(p for p in found if not p.endswith("__init__.py"))
+
+
+def _git(*args: str) -> str:
+    return subprocess.run(
+        ["git", *args], cwd=ROOT, check=True, capture_output=True, text=True
+    ).stdout
+
+
+def tests_of(module_paths: list[str]) -> list[str]:
+    """The test folders of ``module_paths`` (:data:`TESTS`), in a stable order."""
+    selected: list[str] = []
+    for path in module_paths:
+        for tests in TESTS[str(Path(path).parent)]:
+            if tests not in selected:
+                selected.append(tests)
+    return selected
+
+
+def prepare(work: Path, module_paths: list[str]) -> None:
+    """Copy the project (tracked and untracked, not ignored) to ``work`` and configure it.
+
+    ``work/mutants`` (mutmut's results) is removed; the copy's ``[tool.mutmut]`` mutates
+    only ``module_paths`` and selects their tests.
+    """
+    if work.exists():
+        shutil.rmtree(work)
+    listed = _git("ls-files", "-z", "--cached", "--others", "--exclude-standard").split("\0")
+    for name in filter(None, listed):
+        source = ROOT / name
+        if source.is_file():
+            target = work / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target)  # keeps mtimes: numba's cache stays valid
+    pyproject = work / "pyproject.toml"
+    text = pyproject.read_text()
+    start = text.index("[tool.mutmut]")
+    end = text.find("\n[", start + 1)
+    section = text[start : len(text) if end < 0 else end + 1]
+    section = _set_key(section, "only_mutate", module_paths)
+    section = _set_key(section, "pytest_add_cli_args_test_selection", tests_of(module_paths))
+    pyproject.write_text(text.replace(text[start : len(text) if end < 0 else end + 1], section))
+
+
+def _set_key(section: str, key: str, values: list[str]) -> str:
+    pattern = re.compile(rf"^{key} = \[.*?\]\n", re.MULTILINE | re.DOTALL)
+    if not pattern.search(section):
+        sys.exit(f"mutation: pyproject.toml's [tool.mutmut] has no {key}")
+    return pattern.sub(lambda _m: f"{key} = {json.dumps(values)}\n", section, count=1)
+
+
+def _results(work: Path) -> dict[str, dict[str, int | None]]:
+    """Exit code per mutant, per module, from mutmut's ``.meta`` files."""
+    found = {}
+    for meta in sorted((work / "mutants").glob("pcontrol/**/*.py.meta")):
+        module = str(meta.relative_to(work / "mutants"))[: -len(".meta")]
+        found[module] = json.loads(meta.read_text())["exit_code_by_key"]
+    return found
+
+
+def equivalents() -> dict[str, str]:
+    """The mutants docs/testing.md lists as equivalent, with their lines (name -> line)."""
+    listed = {}
+    for line in (ROOT / "docs" / "testing.md").read_text().splitlines():
+        for name in EQUIVALENT.findall(line):
+            listed[name] = line
+    return listed
+
+
+def recheck(work: Path, timeout: float) -> None:
+    """Re-run each survivor against the whole test selection; record the kills.
+
+    As mutmut does: the tests are imported once, then one forked process per mutant runs
+    them with that mutant active (stopping at the first failure).
+    """
+    tests = _toml_list(work / "pyproject.toml", "pytest_add_cli_args_test_selection")
+    results = _results(work)
+    survivors = [n for codes in results.values() for n, c in codes.items() if c in (0, 5, 33)]
+    if not survivors:
+        return
+    os.chdir(work / "mutants")
+    sys.path.insert(0, os.getcwd())
+    sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != ROOT]
+    import pytest
+    from mutmut.mutation.trampoline import set_mutant_under_test
+
+    args = ["-x", "-q", "-p", "no:cacheprovider", "--rootdir=.", *tests]
+    pytest.main(["--collect-only", "-qq", *args[1:]])
+
+    def run(name: str) -> int:
+        pid = os.fork()
+        if pid == 0:  # the child: the mutant on, the tests, the verdict as exit status
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, 1)
+            os.dup2(devnull, 2)
+            set_mutant_under_test(name)
+            signal.alarm(int(timeout))
+            os._exit(int(pytest.main(args)))
+        return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+
+    if run("") != 0:
+        sys.exit("mutation: the tests fail without a mutant; recheck stopped")
+    killed = set()
+    for i, name in enumerate(survivors, 1):
+        code = run(name)
+        verdict = "killed" if code != 0 else "survived"
+        print(f"    [{i}/{len(survivors)}] {name}: {verdict} (recheck)", flush=True)
+        if code != 0:
+            killed.add(name)
+    for module, codes in results.items():
+        meta = work / "mutants" / (module + ".meta")
+        data = json.loads(meta.read_text())
+        for name in killed & set(codes):
+            data["exit_code_by_key"][name] = 1
+        meta.write_text(json.dumps(data))
+
+
+def _toml_list(pyproject: Path, key: str) -> list[str]:
+    import tomllib
+
+    return list(tomllib.loads(pyproject.read_text())["tool"]["mutmut"][key])
+
+
+def summary(work: Path, out: Path | None) -> int:
+    """Print the score per module and the survivors; write their diffs to ``out``.
+
+    Returns:
+        The number of survivors that docs/testing.md does not explain.
+    """
+    listed = equivalents()
+    rows = []
+    unexplained = []
+    total = Counter()
+    for module, codes in _results(work).items():
+        count = Counter()
+        for name, code in codes.items():
+            if code in KILLED:
+                count["killed"] += 1
+            elif code == 0 and name in listed:
+                count["equivalent"] += 1
+            elif code in (33, 5):
+                count["no tests"] += 1
+                unexplained.append(name)
+            elif code is None:
+                count["not run"] += 1
+            elif code == 0:
+                count["survived"] += 1
+                unexplained.append(name)
+            else:  # a timeout or a crash: the mutant was detected
+                count["killed"] += 1
+        total += count
+        rows.append((module, count))
+    rows.append(("total", total))
+    print(f"{'module':45} {'mutants':>7} {'killed':>7} {'equiv.':>7} {'surv.':>7} {'score':>7}")
+    for module, c in rows:
+        mutants = sum(c.values())
+        live = c["killed"] + c["survived"] + c["no tests"]
+        score = f"{100.0 * c['killed'] / live:.1f}%" if live else "-"
+        print(
+            f"{module:45} {mutants:7d} {c['killed']:7d} {c['equivalent']:7d} "
+            f"{c['survived'] + c['no tests']:7d} {score:>7}"
+            + (f"  ({c['not run']} not run)" if c["not run"] else "")
+        )
+    if out is not None and unexplained:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        diffs = subprocess.run(
+            [sys.executable, "-c", _SHOW, *unexplained],
+            cwd=work,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        out.write_text(diffs.stdout + diffs.stderr)
+        print(f"{len(unexplained)} survivors not in docs/testing.md; their diffs: {out}")
+    return len(unexplained)
+
+
+_SHOW = """
+import sys
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+for name in sys.argv[1:]:
+    print(f"# {name}")
+    print(get_diff_for_mutant(name))
+"""
+
+
+def main() -> None:
+    """The command line (see the module's docstring)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("modules")
+    p.add_argument("--base", default="main")
+    p.add_argument("paths", nargs="*")
+    p = sub.add_parser("prepare")
+    p.add_argument("work", type=Path)
+    p.add_argument("modules", nargs="+")
+    p = sub.add_parser("recheck")
+    p.add_argument("work", type=Path)
+    p.add_argument("--timeout", type=float, default=300.0)
+    p = sub.add_parser("summary")
+    p.add_argument("work", type=Path)
+    p.add_argument("--out", type=Path)
+    args = parser.parse_args()
+    if args.command == "modules":
+        for path in modules(args.paths, args.base):
+            print(path)
+    elif args.command == "prepare":
+        prepare(args.work, args.modules)
+    elif args.command == "recheck":
+        recheck(args.work, args.timeout)
+    else:
+        summary(args.work, args.out)
+
+
+if __name__ == "__main__":
+    main()
