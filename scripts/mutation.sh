@@ -66,4 +66,7 @@ cd "$root"
 if [ "$recheck" -eq 1 ]; then
   nice -n 19 "$python" scripts/mutation_tools.py recheck "$work"
 fi
-"$python" scripts/mutation_tools.py summary "$work" --out "$root/mutants/survivors.txt"
+results=${MUTATION_RESULTS:-$root/mutants/results}
+"$python" scripts/mutation_tools.py save "$work" "$results"
+echo "== this run (survivors' diffs: $results/pcontrol/.../<module>.py.survivors)"
+"$python" scripts/mutation_tools.py summary "$work/mutants"

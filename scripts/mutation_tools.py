@@ -9,9 +9,12 @@
     Every surviving mutant re-run against the whole test selection (mutmut runs only the
     tests that called the mutated function, and a session fixture's calls count for the
     first test that asked for it).
-``python scripts/mutation_tools.py summary WORK [--out FILE]``
-    Per module: killed, survived, equivalent (the mutants listed in docs/testing.md), the
-    score over the non-equivalent ones; the survivors with their diffs.
+``python scripts/mutation_tools.py save WORK RESULTS``
+    A run's verdicts and its survivors' diffs kept in ``RESULTS`` (runs accumulate).
+``python scripts/mutation_tools.py summary BASE``
+    Per module of ``BASE`` (a run's ``WORK/mutants``, or ``RESULTS``): killed, survived,
+    equivalent (the mutants listed in docs/testing.md), the score over the non-equivalent
+    ones. Exit status 1 when a survivor is not explained.
 
 The run itself is ``mutmut run`` in ``WORK`` (scripts/mutation.sh). Documented in
 docs/testing.md.
@@ -41,6 +44,7 @@ TESTS = {
 """The tests each core subpackage's mutants run against (mutmut narrows them per mutant)."""
 EQUIVALENT = re.compile(r"`(pcontrol\.[\w.ǁ]+__mutmut_\d+)`")
 KILLED = {1, 3}
+SURVIVED = {0, 5, 33}  # survived, or no test called the mutated function
 
 
 def _core_module(path: str) -> bool:
@@ -129,13 +133,34 @@ def _set_key(section: str, key: str, values: list[str]) -> str:
     return pattern.sub(lambda _m: f"{key} = {json.dumps(values)}\n", section, count=1)
 
 
-def _results(work: Path) -> dict[str, dict[str, int | None]]:
-    """Exit code per mutant, per module, from mutmut's ``.meta`` files."""
+def _results(base: Path) -> dict[str, dict[str, int | None]]:
+    """Exit code per mutant, per module, from the ``.meta`` files under ``base``."""
     found = {}
-    for meta in sorted((work / "mutants").glob("pcontrol/**/*.py.meta")):
-        module = str(meta.relative_to(work / "mutants"))[: -len(".meta")]
+    for meta in sorted(base.glob("pcontrol/**/*.py.meta")):
+        module = str(meta.relative_to(base))[: -len(".meta")]
         found[module] = json.loads(meta.read_text())["exit_code_by_key"]
     return found
+
+
+def save(work: Path, results: Path) -> None:
+    """Keep a run's verdicts and its survivors' diffs in ``results`` (one file per module).
+
+    ``results`` accumulates the runs (a module's last run counts):
+    ``summary --results`` scores them all.
+    """
+    for module, codes in _results(work / "mutants").items():
+        target = results / (module + ".meta")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(work / "mutants" / (module + ".meta"), target)
+        survivors = [n for n, c in codes.items() if c in SURVIVED]
+        diffs = subprocess.run(
+            [sys.executable, "-c", _SHOW, *survivors],
+            cwd=work,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        (results / (module + ".survivors")).write_text(diffs.stdout + diffs.stderr)
 
 
 def equivalents() -> dict[str, str]:
@@ -154,8 +179,8 @@ def recheck(work: Path, timeout: float) -> None:
     them with that mutant active (stopping at the first failure).
     """
     tests = _toml_list(work / "pyproject.toml", "pytest_add_cli_args_test_selection")
-    results = _results(work)
-    survivors = [n for codes in results.values() for n, c in codes.items() if c in (0, 5, 33)]
+    results = _results(work / "mutants")
+    survivors = [n for codes in results.values() for n, c in codes.items() if c in SURVIVED]
     if not survivors:
         return
     os.chdir(work / "mutants")
@@ -201,58 +226,48 @@ def _toml_list(pyproject: Path, key: str) -> list[str]:
     return list(tomllib.loads(pyproject.read_text())["tool"]["mutmut"][key])
 
 
-def summary(work: Path, out: Path | None) -> int:
-    """Print the score per module and the survivors; write their diffs to ``out``.
+def summary(base: Path) -> list[str]:
+    """Print the score per module of the verdicts under ``base``.
 
     Returns:
-        The number of survivors that docs/testing.md does not explain.
+        The survivors that docs/testing.md does not list as equivalent.
     """
     listed = equivalents()
     rows = []
     unexplained = []
-    total = Counter()
-    for module, codes in _results(work).items():
-        count = Counter()
+    total: Counter[str] = Counter()
+    for module, codes in _results(base).items():
+        count: Counter[str] = Counter()
         for name, code in codes.items():
-            if code in KILLED:
-                count["killed"] += 1
-            elif code == 0 and name in listed:
+            if code in SURVIVED and name in listed:
                 count["equivalent"] += 1
-            elif code in (33, 5):
-                count["no tests"] += 1
+            elif code in SURVIVED:
+                count["survived"] += 1
                 unexplained.append(name)
             elif code is None:
                 count["not run"] += 1
-            elif code == 0:
-                count["survived"] += 1
-                unexplained.append(name)
-            else:  # a timeout or a crash: the mutant was detected
+            else:  # killed, or a timeout or a crash: the mutant was detected
                 count["killed"] += 1
         total += count
         rows.append((module, count))
     rows.append(("total", total))
-    print(f"{'module':45} {'mutants':>7} {'killed':>7} {'equiv.':>7} {'surv.':>7} {'score':>7}")
+    print(f"{'module':42} {'mutants':>7} {'killed':>7} {'equiv.':>7} {'surv.':>7} {'score':>7}")
     for module, c in rows:
-        mutants = sum(c.values())
-        live = c["killed"] + c["survived"] + c["no tests"]
+        live = c["killed"] + c["survived"]
         score = f"{100.0 * c['killed'] / live:.1f}%" if live else "-"
         print(
-            f"{module:45} {mutants:7d} {c['killed']:7d} {c['equivalent']:7d} "
-            f"{c['survived'] + c['no tests']:7d} {score:>7}"
+            f"{module:42} {sum(c.values()):7d} {c['killed']:7d} {c['equivalent']:7d} "
+            f"{c['survived']:7d} {score:>7}"
             + (f"  ({c['not run']} not run)" if c["not run"] else "")
         )
-    if out is not None and unexplained:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        diffs = subprocess.run(
-            [sys.executable, "-c", _SHOW, *unexplained],
-            cwd=work,
-            capture_output=True,
-            text=True,
-            check=False,
-        )
-        out.write_text(diffs.stdout + diffs.stderr)
-        print(f"{len(unexplained)} survivors not in docs/testing.md; their diffs: {out}")
-    return len(unexplained)
+    stale = sorted(set(listed) - {n for codes in _results(base).values() for n in codes})
+    stale = [
+        n for n in stale if any(n.startswith(m.replace("/", ".")[:-3]) for m in _results(base))
+    ]
+    if stale:
+        print(f"docs/testing.md lists {len(stale)} equivalent mutants that no longer exist:")
+        print("\n".join(f"    {n}" for n in stale))
+    return unexplained
 
 
 _SHOW = """
@@ -277,9 +292,11 @@ def main() -> None:
     p = sub.add_parser("recheck")
     p.add_argument("work", type=Path)
     p.add_argument("--timeout", type=float, default=300.0)
-    p = sub.add_parser("summary")
+    p = sub.add_parser("save")
     p.add_argument("work", type=Path)
-    p.add_argument("--out", type=Path)
+    p.add_argument("results", type=Path)
+    p = sub.add_parser("summary")
+    p.add_argument("base", type=Path, help="a run's mutants/ folder, or the saved results")
     args = parser.parse_args()
     if args.command == "modules":
         for path in modules(args.paths, args.base):
@@ -288,8 +305,13 @@ def main() -> None:
         prepare(args.work, args.modules)
     elif args.command == "recheck":
         recheck(args.work, args.timeout)
+    elif args.command == "save":
+        save(args.work, args.results)
     else:
-        summary(args.work, args.out)
+        unexplained = summary(args.base)
+        if unexplained:
+            print(f"{len(unexplained)} survivors not explained in docs/testing.md")
+            sys.exit(1)
 
 
 if __name__ == "__main__":

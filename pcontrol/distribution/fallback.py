@@ -263,10 +263,18 @@ def damped_distribution(
         A, b = motion_weight @ A, motion_weight @ b
     stacked = np.vstack([A, damping * np.eye(n_a)])
     rhs = np.concatenate([b, np.zeros(n_a)])
-    result = scipy.optimize.lsq_linear(
-        stacked, rhs, bounds=(lower, upper), method="bvls", tol=1e-14
-    )
-    tau = np.minimum(np.maximum(result.x, lower), upper)
+    fixed = lower == upper  # lsq_linear refuses equal bounds: those actuators are given
+    tau = np.where(fixed, lower, 0.0)
+    if not fixed.all():
+        result = scipy.optimize.lsq_linear(
+            stacked[:, ~fixed],
+            rhs - stacked[:, fixed] @ lower[fixed],
+            bounds=(lower[~fixed], upper[~fixed]),
+            method="bvls",
+            tol=1e-14,
+        )
+        tau[~fixed] = result.x
+    tau = np.minimum(np.maximum(tau, lower), upper)
     null = np.linalg.svd(J_a, full_matrices=True)[0][:, m:]
     return Distribution(
         tau,
