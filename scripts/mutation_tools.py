@@ -42,6 +42,11 @@ TESTS = {
     "pcontrol/simulation": ["tests/simulation"],
 }
 """The tests each core subpackage's mutants run against (mutmut narrows them per mutant)."""
+EXTRA_TESTS = {
+    # the compiled kinematics' binding is tested with the kernels it feeds
+    "pcontrol/model/fused.py": ["tests/kernels/test_kinematics.py"],
+}
+"""Tests outside its subpackage's folder that a module's mutants also run against."""
 EQUIVALENT = re.compile(r"`(pcontrol\.[\w.ǁ]+__mutmut_\d+)`")
 KILLED = {1, 3}
 SURVIVED = {0, 5, 33}  # survived, or no test called the mutated function
@@ -92,10 +97,10 @@ def _git(*args: str) -> str:
 
 
 def tests_of(module_paths: list[str]) -> list[str]:
-    """The test folders of ``module_paths`` (:data:`TESTS`), in a stable order."""
+    """The tests of ``module_paths`` (:data:`TESTS`, :data:`EXTRA_TESTS`), in a stable order."""
     selected: list[str] = []
     for path in module_paths:
-        for tests in TESTS[str(Path(path).parent)]:
+        for tests in TESTS[str(Path(path).parent)] + EXTRA_TESTS.get(path, []):
             if tests not in selected:
                 selected.append(tests)
     return selected
@@ -163,13 +168,17 @@ def save(work: Path, results: Path) -> None:
         (results / (module + ".survivors")).write_text(diffs.stdout + diffs.stderr)
 
 
-def equivalents() -> dict[str, str]:
-    """The mutants docs/testing.md lists as equivalent, with their lines (name -> line)."""
-    listed = {}
-    for line in (ROOT / "docs" / "testing.md").read_text().splitlines():
-        for name in EQUIVALENT.findall(line):
-            listed[name] = line
-    return listed
+def listed(section: str) -> set[str]:
+    """The mutants docs/testing.md lists between ``<!-- section -->`` and ``<!-- /section -->``.
+
+    ``equivalent``: mutants that change no behaviour (left out of the score);
+    ``survived``: mutants not killed, each with its reason (they count against the score).
+    """
+    text = (ROOT / "docs" / "testing.md").read_text()
+    names: set[str] = set()
+    for part in text.split(f"<!-- {section} -->")[1:]:
+        names |= set(EQUIVALENT.findall(part.split(f"<!-- /{section} -->", 1)[0]))
+    return names
 
 
 def recheck(work: Path, timeout: float) -> None:
@@ -232,18 +241,19 @@ def summary(base: Path) -> list[str]:
     Returns:
         The survivors that docs/testing.md does not list as equivalent.
     """
-    listed = equivalents()
+    equivalent, explained = listed("equivalent"), listed("survived")
     rows = []
     unexplained = []
     total: Counter[str] = Counter()
     for module, codes in _results(base).items():
         count: Counter[str] = Counter()
         for name, code in codes.items():
-            if code in SURVIVED and name in listed:
+            if code in SURVIVED and name in equivalent:
                 count["equivalent"] += 1
             elif code in SURVIVED:
                 count["survived"] += 1
-                unexplained.append(name)
+                if name not in explained:
+                    unexplained.append(name)
             elif code is None:
                 count["not run"] += 1
             else:  # killed, or a timeout or a crash: the mutant was detected
@@ -260,12 +270,12 @@ def summary(base: Path) -> list[str]:
             f"{c['survived']:7d} {score:>7}"
             + (f"  ({c['not run']} not run)" if c["not run"] else "")
         )
-    stale = sorted(set(listed) - {n for codes in _results(base).values() for n in codes})
-    stale = [
-        n for n in stale if any(n.startswith(m.replace("/", ".")[:-3]) for m in _results(base))
-    ]
+    found = _results(base)
+    known = {n for codes in found.values() for n in codes}
+    prefixes = tuple(m.replace("/", ".")[: -len(".py")] + "." for m in found)
+    stale = sorted(n for n in (equivalent | explained) - known if n.startswith(prefixes))
     if stale:
-        print(f"docs/testing.md lists {len(stale)} equivalent mutants that no longer exist:")
+        print(f"docs/testing.md lists {len(stale)} mutants that no longer exist (renumbered?):")
         print("\n".join(f"    {n}" for n in stale))
     return unexplained
 
