@@ -60,9 +60,7 @@ def test_overflowing_torques_are_named(state, seed):
         if name in err.received
     ]
     assert bad
-    assert str(err).startswith(
-        f"redundant_2dof: forward dynamics: {', '.join(bad)} not finite"
-    )
+    assert str(err).startswith(f"redundant_2dof: forward dynamics: {', '.join(bad)} not finite")
     solver = PinocchioConstraintSolver(seed)
     with pytest.raises(InvalidInputError) as info:
         solver(state.q, state.v, np.full(seed.n, 1e308))
