@@ -1,0 +1,134 @@
+"""The MJCF reader's gaps that mutation testing found (docs/testing.md).
+
+Torque limits from forcerange, from ctrlrange and gear, none when unlimited (autolimits);
+gravity from <option> or MuJoCo's default; the home keyframe; the custom independent
+joints and reference; and errors located at their element's line.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from description_cases import MJCF_TEXT, line_of, replace
+
+import pcontrol
+from pcontrol.errors import AssemblyModeWarning, RobotDescriptionError, UnknownNameError
+
+
+def load(tmp_path, text, **kwargs):
+    path = tmp_path / "robot.xml"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AssemblyModeWarning)
+        return pcontrol.load_robot(path, **kwargs), path
+
+
+MOTOR2 = '<motor name="motor2" joint="theta2" gear="1" ctrlrange="-1 1"/>'
+MOTOR3 = '<motor name="motor3" joint="theta3" gear="1" ctrlrange="-1 1"/>'
+
+
+def test_torque_limits_from_the_motors(tmp_path):
+    text = replace(
+        MJCF_TEXT,
+        MOTOR2,
+        '<motor name="motor2" joint="theta2" forcelimited="true" forcerange="-0.5 2"/>',
+    )
+    text = replace(text, MOTOR3, '<motor name="motor3" joint="theta3" gear="-2" ctrlrange="-1 3"/>')
+    robot, _ = load(tmp_path, text)
+    np.testing.assert_array_equal(robot.torque_lower, [-1.0, -0.5, -6.0])
+    np.testing.assert_array_equal(robot.torque_upper, [1.0, 2.0, 2.0])
+    # no range: unlimited; autolimits off: a range without ctrllimited is not a limit
+    text = replace(MJCF_TEXT, MOTOR3, '<motor name="motor3" joint="theta3" gear="3"/>')
+    robot, _ = load(tmp_path, text)
+    np.testing.assert_array_equal(robot.torque_upper, [1.0, 1.0, np.inf])
+    np.testing.assert_array_equal(robot.torque_lower, [-1.0, -1.0, -np.inf])
+    text = replace(MJCF_TEXT, 'autolimits="true"', 'autolimits="false"')
+    text = replace(
+        text, MOTOR2, '<motor name="motor2" joint="theta2" ctrllimited="true" ctrlrange="-2 2"/>'
+    )
+    robot, _ = load(tmp_path, text)
+    np.testing.assert_array_equal(robot.torque_upper, [np.inf, 2.0, np.inf])
+    # no autolimits attribute: MuJoCo's default (true)
+    text = replace(
+        MJCF_TEXT, '<compiler angle="radian" autolimits="true"/>', '<compiler angle="radian"/>'
+    )
+    robot, _ = load(tmp_path, text)
+    np.testing.assert_array_equal(robot.torque_upper, [1.0, 1.0, 1.0])
+
+
+def test_gravity_home_independent_and_reference(tmp_path):
+    robot, _path = load(tmp_path, replace(MJCF_TEXT, 'gravity="0 0 -9.81"', 'gravity="0.5 -1 -3"'))
+    np.testing.assert_array_equal(robot.gravity, [0.5, -1.0, -3.0])
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, 'gravity="0 0 -9.81" ', ""))
+    np.testing.assert_array_equal(robot.gravity, [0.0, 0.0, -9.81])
+    seed = pcontrol.load_robot("redundant_2dof", format="mjcf")
+    np.testing.assert_allclose(robot.home, seed.home, atol=1e-12)
+    assert robot.independent_joints == ("theta1", "theta2")
+    text = replace(MJCF_TEXT, 'data="theta1 theta2"', 'data="theta2 theta1"')
+    robot, _ = load(tmp_path, text)
+    assert robot.independent_joints == ("theta2", "theta1")
+    text = replace(
+        MJCF_TEXT,
+        'name="pcontrol:reference_amplitude" data="0.2 0.2"',
+        'name="pcontrol:reference_amplitude" data="0.3 0.1"',
+    )
+    robot, _ = load(tmp_path, text)
+    reference = robot.reference_trajectory()
+    assert reference.size == 2
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "error", "words"),
+    [
+        (
+            MOTOR3,
+            '<motor name="motor3" joint="nothing" gear="1"/>',
+            UnknownNameError,
+            "unknown joint 'nothing'",
+        ),
+        (
+            MOTOR3,
+            '<motor name="motor3" joint="theta2" gear="1"/>',
+            RobotDescriptionError,
+            "has two motors",
+        ),
+        (
+            MOTOR3,
+            '<motor name="motor3" joint="theta3" ctrlrange="-1"/>',
+            RobotDescriptionError,
+            "ctrlrange",
+        ),
+        (MOTOR3, '<motor name="motor3" joint="theta3" gear="x"/>', RobotDescriptionError, "gear"),
+        (
+            MOTOR3,
+            '<motor name="motor3" joint="theta3" forcelimited="true" forcerange="1 2 3"/>',
+            RobotDescriptionError,
+            "forcerange",
+        ),
+        ('body2="distal3"', 'body2="nowhere"', UnknownNameError, "unknown body 'nowhere'"),
+        (
+            'body2="distal3" anchor="0.25 0 0"',
+            'body2="distal3" anchor="0.25 0"',
+            RobotDescriptionError,
+            "anchor",
+        ),
+        (
+            'data="theta1 theta2"',
+            'data="theta1 nothing"',
+            UnknownNameError,
+            "unknown joint 'nothing'",
+        ),
+        ('data="0.2 0.2"', 'data="0.2 x"', RobotDescriptionError, "data"),
+        ('gravity="0 0 -9.81"', 'gravity="0 0"', RobotDescriptionError, "gravity"),
+    ],
+)
+def test_errors_are_located(tmp_path, old, new, error, words):
+    text = replace(MJCF_TEXT, old, new)
+    path = tmp_path / "robot.xml"
+    path.write_text(text)
+    with pytest.raises(error) as info:
+        pcontrol.load_robot(path)
+    assert words in str(info.value)
+    assert f"{path}:{line_of(text, new)}" in str(info.value)
