@@ -14,6 +14,7 @@ from pcontrol.model.mjcf_checks import JOINT_TYPES
 
 INERTIAL = '<inertial pos="0.125 0 0" mass="0.3" diaginertia="3.75e-06 0.0015625 0.0015625"/>'
 JOINT3 = '<joint name="theta3" type="hinge" axis="0 0 1"'
+BODY3 = '<body name="proximal3" pos="0.225 -0.39 0" euler="0 0 0.7897034237045601">'
 
 
 @pytest.mark.parametrize(
@@ -32,8 +33,8 @@ JOINT3 = '<joint name="theta3" type="hinge" axis="0 0 1"'
             "<joint> type='wheel' is not one of hinge",
         ),
         (
-            '<body name="proximal3" pos="0.225 -0.39 0" euler="0 0 0.7897034237045601">',
-            '<body name="proximal3" pos="0.225 -0.39 0" euler="0 0 0.7897034237045601" quat="1 0 0 0">',
+            BODY3,
+            BODY3.replace(">", ' quat="1 0 0 0">'),
             {"element": "body", "attribute": "euler"},
             "gives 2 orientations",
         ),
