@@ -59,6 +59,15 @@ def test_steps_are_clipped_and_iterations_counted(seed):
         assert it == max_iterations
         assert np.abs(q - start).max() <= 0.01 * max_iterations + 1e-15
         assert err > 1e-3
+    # a full Newton step from far overshoots: halved steps still converge
+    far = seed.home.copy()
+    far[seed.idx_d] += np.array([0.6, -0.5, 0.4, -0.6])
+    q, err, it = solve_closure(
+        seed.model, seed.kinematics, far, seed.idx_d,
+        tolerance=1e-13, max_iterations=100, max_step=1e3, data=data,
+    )  # fmt: skip
+    assert err <= 1e-13
+    assert np.abs(q - seed.home).max() < 1e-9 or np.abs(q - seed.home).max() > 0.5
     # already assembled: no iteration
     q, err, it = solve_closure(
         seed.model, seed.kinematics, seed.home.copy(), seed.idx_d,
@@ -134,6 +143,11 @@ def test_the_guess_selects_the_mode(seed):
     shifted[seed.idx_d] += 0.05
     near = seed.assemble_actuated(alt[seed.qidx_a], guess=shifted)
     assert np.abs(near.q - alt).max() < 1e-9
+    # the guess also picks the turn of a passive angle: phi3 - 2 pi, not phi3
+    wound = seed.home.copy()
+    wound[5] -= 2 * np.pi - 0.3
+    result = seed.assemble_actuated(seed.home[seed.qidx_a], guess=wound)
+    assert result.q[5] == pytest.approx(seed.home[5] - 2 * np.pi, abs=1e-9)
 
 
 def test_assembly_works_in_the_data_it_is_given(seed):
@@ -202,11 +216,11 @@ def test_loops_that_cannot_close_or_have_dependent_rows(seed):
     # a loop between a tip and a frame it can never reach
     model = pin.Model(model)
     model.addFrame(
-        pin.Frame("far", 0, 0, pin.SE3(np.eye(3), np.array([100.0, 0, 0])), pin.FrameType.OP_FRAME)
+        pin.Frame("far", 0, 0, pin.SE3(np.eye(3), np.array([1.3, 0, 0])), pin.FrameType.OP_FRAME)
     )
     closures = [*seed.closures[:1], LoopClosure("far", "tip3", "far", "point", "x y")]
     with pytest.raises(LoopClosureError, match="cannot close near the home guess") as info:
         Robot(model, closures, act, home=seed.home)
     err = info.value
-    assert err.residual > 1e-3
+    assert 1e-3 < err.residual < 1.0
     np.testing.assert_array_equal(err.q, seed.home)

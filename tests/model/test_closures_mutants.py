@@ -151,6 +151,7 @@ def test_row_layout_rebuilds_the_jacobian(name):
     assert welds.shape == (n_welds, 2)
     for (i2, i1, axis), w in zip(rows, row_weld, strict=True):
         if axis >= 3:
+            assert w >= 0
             assert tuple(welds[w]) == (i1, i2)
         else:
             assert w == -1
@@ -187,7 +188,7 @@ def test_constraint_models_are_the_closures(name):
         point = c.kind == "point"
         assert copy.type == (pin.ContactType.CONTACT_3D if point else pin.ContactType.CONTACT_6D)
         assert copy.reference_frame == pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    with pytest.raises(InvalidInputError) as info:
+    with pytest.raises(InvalidInputError, match="unknown constraint model kind 'rigid'") as info:
         kin.constraint_models("rigid")
     err = info.value
     assert (err.name, err.expected, err.received) == ("kind", ("anchor", "legacy"), "rigid")
@@ -203,39 +204,52 @@ def test_selected_spells_the_rows_out(dual):
 
 
 # ---------------------------------------------------------------------- points with a weld
-def mixed(dual):
-    """The dual arm's weld after a point closure between two other frames of its arms."""
+def mixed(dual, order):
+    """The dual arm's weld with point closures between other frames of its arms."""
     model = dual.model
     weld = dual.closures[0]
     j1 = model.frames[model.getFrameId(weld.frame1)].parentJoint
     j2 = model.frames[model.getFrameId(weld.frame2)].parentJoint
-    # two frames on other bodies than the weld's (parents of the weld's joints)
-    p1 = next(f.name for f in model.frames if f.parentJoint == model.parents[j1] and f.name)
-    p2 = next(f.name for f in model.frames if f.parentJoint == model.parents[j2] and f.name)
-    point = LoopClosure("extra", p1, p2, "point", "x y z")
-    return ClosureKinematics(model, [point, weld], "mixed")
+    # frames on other bodies than the weld's (parents of the weld's joints, and theirs)
+    up1, up2 = model.parents[j1], model.parents[j2]
+    p1 = next(f.name for f in model.frames if f.parentJoint == up1 and f.name)
+    p2 = next(f.name for f in model.frames if f.parentJoint == up2 and f.name)
+    q1 = next(f.name for f in model.frames if f.parentJoint == model.parents[up1] and f.name)
+    q2 = next(f.name for f in model.frames if f.parentJoint == model.parents[up2] and f.name)
+    points = {
+        "p": LoopClosure("extra", p1, p2, "point", "x y z"),
+        "q": LoopClosure("more", q1, q2, "point", "x y"),
+    }
+    closures = [weld if key == "w" else points[key] for key in order]
+    return ClosureKinematics(model, closures, "mixed")
 
 
 def rotation_angle(R):
     return float(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
 
 
-def test_points_and_a_weld_together(dual):
-    kin = mixed(dual)
+@pytest.mark.parametrize("order", ["pw", "wp", "pqw"])
+def test_points_and_a_weld_together(dual, order):
+    kin = mixed(dual, order)
     model = dual.model
-    point, weld = kin.closures
-    assert kin.k == 3 + 6
     rng = np.random.default_rng(3)
     q0 = dual.home + 0.3 * rng.normal(size=model.nq)  # off the loops
     data = kinematics_at(model, q0)
     H = kin.residual(data)
-    for c, part in ((point, H[:3]), (weld, H[3:6])):
+    row = 0
+    for c, rows in zip(kin.closures, kin.row_indices, strict=True):
+        part = H[row : row + rows.size]
         p1 = data.oMf[model.getFrameId(c.frame1)].translation
         p2 = data.oMf[model.getFrameId(c.frame2)].translation
-        np.testing.assert_allclose(part, p2 - p1, atol=1e-14)
-    R1 = data.oMf[model.getFrameId(weld.frame1)].rotation
-    R2 = data.oMf[model.getFrameId(weld.frame2)].rotation
-    assert np.linalg.norm(H[6:]) == pytest.approx(rotation_angle(R1.T @ R2), rel=1e-10)
+        position = rows[rows < 3]
+        np.testing.assert_allclose(part[: position.size], (p2 - p1)[position], atol=1e-14)
+        if c.kind == "weld":
+            R1 = data.oMf[model.getFrameId(c.frame1)].rotation
+            R2 = data.oMf[model.getFrameId(c.frame2)].rotation
+            rotation = np.linalg.norm(part[position.size :])
+            assert rotation == pytest.approx(rotation_angle(R1.T @ R2), rel=1e-10)
+        row += rows.size
+    assert row == kin.k
     # A = dH/dq off the loops, by central differences along each velocity coordinate
     A = kin.jacobian(data)
     h = 1e-6
@@ -286,6 +300,20 @@ def slider_model(axis_of_second="x", offset=(0.0, 0.0, 0.0)):
     model.lowerPositionLimit[:] = -1.0
     model.upperPositionLimit[:] = 1.0
     return model
+
+
+def test_automatic_rows_drop_what_moves_alike():
+    """A slider along x on a body that moves along y: only the x row of the gap moves."""
+    model = pin.Model()
+    inertia = pin.Inertia.FromSphere(1.0, 0.1)
+    j1 = model.addJoint(0, pin.JointModelPY(), pin.SE3.Identity(), "lift")
+    model.appendBodyToJoint(j1, inertia, pin.SE3.Identity())
+    j2 = model.addJoint(j1, pin.JointModelPX(), pin.SE3.Identity(), "slide")
+    model.appendBodyToJoint(j2, inertia, pin.SE3.Identity())
+    model.addFrame(pin.Frame("a", j1, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model.addFrame(pin.Frame("b", j2, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    kin = ClosureKinematics(model, [LoopClosure("c", "a", "b")], "slider")
+    assert kin.row_names == (("x",),)
 
 
 def test_automatic_rows_keep_one_or_refuse_none():
