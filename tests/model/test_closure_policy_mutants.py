@@ -152,18 +152,19 @@ def test_check_closure_measures_the_loop_gaps(seed):
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "name"),
+    ("kwargs", "name", "words"),
     [
-        ({"robot": "seed"}, "robot"),
-        ({"q": np.zeros(2)}, "q"),
-        ({"q": np.full(6, np.nan)}, "q"),
-        ({"v": np.zeros(3)}, "v"),
-        ({"v": np.full(6, 1e200)}, "v"),
-        ({"tolerance": 1e-3}, "tolerance"),
-        ({"data": "data"}, "data"),
+        ({"robot": "seed"}, "robot", "robot must be a pcontrol.Robot"),
+        ({"q": np.zeros(2)}, "q", None),
+        ({"q": np.full(6, np.nan)}, "q", None),
+        ({"q": np.full(6, 1e7)}, "q", "[rad or m]"),
+        ({"v": np.zeros(3)}, "v", None),
+        ({"v": np.full(6, 1e200)}, "v", "[rad/s or m/s]"),
+        ({"tolerance": 1e-3}, "tolerance", None),
+        ({"data": "data"}, "data", None),
     ],
 )
-def test_check_closure_names_its_bad_argument(seed, kwargs, name):
+def test_check_closure_names_its_bad_argument(seed, kwargs, name, words):
     state = seed.reduced_state([1.05, 1.95], [0.3, -0.2])
     args = {"robot": seed, "q": state.q, "v": state.v, **kwargs}
     robot, q = args.pop("robot"), args.pop("q")
@@ -171,3 +172,5 @@ def test_check_closure_names_its_bad_argument(seed, kwargs, name):
         check_closure(robot, q, **args)
     assert info.value.name == name
     assert name in str(info.value)
+    if words:
+        assert words in str(info.value)
