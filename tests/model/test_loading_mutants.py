@@ -40,7 +40,7 @@ def test_the_format_from_the_suffix():
     assert description_format(Path("a.URDF")) == "urdf"
     assert description_format(Path("a.xml")) == description_format(Path("b.mjcf")) == "mjcf"
     assert description_format(Path("a.txt"), "urdf") == "urdf"
-    with pytest.raises(RobotDescriptionError, match="cannot tell the format") as info:
+    with pytest.raises(RobotDescriptionError, match="cannot tell its format") as info:
         description_format(Path("dir/a.txt"))
     assert info.value.path == "dir/a.txt"
     with pytest.raises(InvalidInputError) as info:
