@@ -149,9 +149,8 @@ def test_the_reference_refusals(seed):
         assert (err.name, err.expected, err.received) == (
             "reference", "(amplitude, frequency[, frame])", type(bad).__name__
         )  # fmt: skip
-        assert str(err).startswith(
-            f"reference must be (amplitude, frequency) or (amplitude, frequency, frame), got {type(bad).__name__}"
-        )
+        words = "reference must be (amplitude, frequency) or (amplitude, frequency, frame)"
+        assert str(err).startswith(f"{words}, got {type(bad).__name__}")
     with pytest.raises(UnknownNameError, match="in robot 'w'"):
         resolve_reference(model, ([0.1] * 6, [1.0] * 6, "nowhere"), 2, "robot 'w'")
     with pytest.raises(InvalidInputError, match="reference amplitude") as info:
