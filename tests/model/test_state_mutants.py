@@ -1,0 +1,195 @@
+"""State's gaps that mutation testing found (docs/testing.md).
+
+The damped copy against the damped pseudo-inverse written with A_d's SVD (and its limit,
+the exact J), the state's refusals with their names and units, the singularity
+thresholds' refusals and messages, and the description's lookups naming the robot.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pcontrol
+from pcontrol import ClosureTolerance, State
+from pcontrol.errors import (
+    InvalidInputError,
+    SingularConfigurationError,
+    SingularityWarning,
+    UnknownNameError,
+)
+from pcontrol.model.singularity import SingularityThresholds
+
+
+@pytest.fixture(scope="module")
+def seed():
+    return pcontrol.load_robot("redundant_2dof")
+
+
+@pytest.fixture(scope="module")
+def state(seed):
+    return seed.reduced_state([1.05, 1.95], [0.3, -0.2])
+
+
+def damped_inverse(A_d, mu):
+    """V diag(s / (s^2 + mu^2)) U^T: the damped pseudo-inverse from the SVD."""
+    U, s, Vt = np.linalg.svd(A_d)
+    return Vt.T @ np.diag(s / (s**2 + mu**2)) @ U.T
+
+
+@pytest.mark.parametrize("mu", [1e-9, 0.05, 0.7])
+def test_the_damped_state(seed, state, mu):
+    damped = state.damped(mu)
+    A_d, A_i = state.A[:, seed.idx_d], state.A[:, seed.idx_i]
+    inv = damped_inverse(A_d, mu)
+    J = np.zeros((seed.n, seed.m))
+    J[seed.idx_i] = np.eye(seed.m)
+    J[seed.idx_d] = -inv @ A_i
+    np.testing.assert_allclose(damped.J, J, atol=1e-12)
+    J_dot = np.zeros_like(J)
+    J_dot[seed.idx_d] = -inv @ (state.A_dot @ J)
+    np.testing.assert_allclose(damped.J_dot, J_dot, atol=1e-12)
+    if mu < 1e-6:
+        np.testing.assert_allclose(damped.J, state.J, atol=1e-9)
+    # what depends on J follows the damped J; the rest is the state's
+    np.testing.assert_allclose(damped.M_bar, J.T @ state.M @ J, atol=1e-12)
+    np.testing.assert_array_equal(damped.q, state.q)
+    np.testing.assert_array_equal(damped.M, state.M)
+    assert isinstance(damped, State)
+    assert damped is not state
+    np.testing.assert_allclose(
+        state.J[seed.idx_d], -np.linalg.solve(A_d, A_i), atol=1e-12
+    )  # untouched
+
+
+def test_damping_bounds(state):
+    for bad in (0.0, -1.0, 2e6, "a"):
+        with pytest.raises(InvalidInputError) as info:
+            state.damped(bad)
+        assert info.value.name == "damping"
+    state.damped(0.5)
+    state.damped(1e6)
+
+
+def test_state_refusals(seed, state):
+    with pytest.raises(InvalidInputError) as info:
+        State("robot", state.q)
+    assert (info.value.name, info.value.expected) == ("robot", "a pcontrol.Robot")
+    for args, kwargs, name, unit in (
+        ((np.full(seed.nq, 1e7),), {}, "q", "[rad or m]"),
+        ((state.q, np.full(seed.n, 1e7)), {}, "v", "[rad/s or m/s]"),
+        ((state.q,), {"data": "data"}, "data", None),
+        ((state.q,), {"closure_tolerance": 3}, "closure_tolerance", None),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            State(seed, *args, **kwargs)
+        assert info.value.name == name
+        if unit:
+            assert unit in str(info.value)
+    data = seed.model.createData()
+    own = State(seed, state.q, state.v, data=data, closure_tolerance=ClosureTolerance.ignore())
+    M = np.array(own.M)
+    np.testing.assert_array_equal(np.triu(data.M), np.triu(M))
+    with pytest.raises(InvalidInputError) as info:
+        state.check_closure(3)
+    assert (info.value.name, info.value.expected) == ("tolerance", "a ClosureTolerance")
+    far = state.q + 0.2
+    with pytest.raises(InvalidInputError, match=r"^redundant_2dof: the configuration"):
+        State(seed, far)
+    checked = State(seed, far, closure_tolerance=ClosureTolerance.ignore())
+    assert checked.check_closure(ClosureTolerance.ignore()).residual > 1e-2
+
+
+def test_argument_names_and_units(seed, state):
+    for call, name, unit in (
+        (lambda: state.J_dot_times([1.0]), "w", None),
+        (lambda: state.regressor([1e7, 0.0], [0.0, 0.0]), "v_r", "[rad/s or m/s]"),
+        (
+            lambda: state.regressor_full(np.full(seed.n, 1e7), np.zeros(seed.n)),
+            "w",
+            "[rad/s or m/s]",
+        ),
+        (lambda: state.regressor_full(np.zeros(3), np.zeros(seed.n)), "w", None),
+        (lambda: state.regressor_full(np.zeros(seed.n), np.zeros(3)), "a", None),
+        (lambda: state.reduced_inertia(np.zeros(3)), "p", None),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            call()
+        assert info.value.name == name
+        if unit:
+            assert unit in str(info.value)
+
+
+def test_singularity_thresholds():
+    for kwargs, name in (
+        ({"warn": 0.5}, "warn"),
+        ({"error": "a"}, "error"),
+        ({"warn": np.nan}, "warn"),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            SingularityThresholds(**kwargs)
+        assert info.value.name == name
+    SingularityThresholds(warn=1.0, error=1.0)
+    SingularityThresholds(warn=np.inf, error=np.inf)
+    with pytest.raises(InvalidInputError) as info:
+        SingularityThresholds(warn=10.0, error=5.0)
+    err = info.value
+    assert (err.name, err.expected, err.received) == (
+        "thresholds",
+        "1 <= warn <= error",
+        (10.0, 5.0),
+    )
+    t = SingularityThresholds(warn=10.0, error=100.0)
+    t.check("actuation", 10.0)  # at warn: quiet
+    with pytest.warns(
+        SingularityWarning, match="close to a task singularity: condition number 50 > 10"
+    ):
+        t.check("task", 50.0)
+    with pytest.warns(SingularityWarning):
+        t.check("task", 100.0)  # at error: a warning only
+    for kind, words in (
+        ("parametrisation", "A_d is singular"),
+        ("actuation", "cannot produce every generalised force"),
+    ):
+        for condition in (150.0, np.inf):
+            with pytest.raises(SingularConfigurationError, match=words) as info:
+                t.check(kind, condition)
+            err = info.value
+            assert (err.kind, err.condition, err.threshold) == (kind, condition, 100.0)
+            assert str(err).startswith(
+                f"{kind} singularity: condition number {condition:.3g} exceeds 100"
+            )
+    for args, name in ((("task", "x"), "condition"), ((3, 10.0), "kind")):
+        with pytest.raises(InvalidInputError) as info:
+            t.check(*args)
+        assert info.value.name == name
+
+
+def test_lookups_name_the_robot(seed):
+    for lookup in (seed.q_index, seed.v_index, seed.frame_id):
+        with pytest.raises(UnknownNameError, match="in redundant_2dof"):
+            lookup("nothing")
+
+
+def test_a_singular_parametrisation_is_refused(seed, state, monkeypatch):
+    """A_d exactly singular (a zero column): the state says which robot and why."""
+    q = state.q.copy()
+
+    def singular(*_args, **_kwargs):
+        raise np.linalg.LinAlgError("Singular matrix")
+
+    monkeypatch.setattr(np.linalg, "inv", singular)
+    monkeypatch.setattr(np.linalg, "solve", singular)
+    monkeypatch.setattr(
+        pin, "computeJointJacobiansTimeVariation", pin.computeJointJacobiansTimeVariation
+    )
+    with pytest.raises(SingularConfigurationError) as info:
+        State(seed, q)
+    err = info.value
+    assert (err.kind, err.condition, err.threshold) == (
+        "parametrisation",
+        np.inf,
+        seed.singularity.error,
+    )
+    assert str(err).startswith("redundant_2dof: A_d is exactly singular at this configuration")
