@@ -1,0 +1,169 @@
+"""The URDF reader's gaps that mutation testing found (docs/testing.md): actuator limits
+(effort, lower/upper, the model's effort), located errors with their context, and the
+composed text of a file with includes."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from description_cases import URDF_TEXT, line_of, replace
+from include_cases import EXTRA
+from lxml import etree
+
+import pcontrol
+from pcontrol.errors import AssemblyModeWarning, RobotDescriptionError, UnknownNameError
+from pcontrol.model.urdf import composed_urdf_text
+
+ACT1 = '<pcontrol:actuator joint="theta1" effort="1.0" armature="0.002"/>'
+ACT2 = '<pcontrol:actuator joint="theta2" effort="1.0" armature="0.002"/>'
+ACT3 = '<pcontrol:actuator joint="theta3" effort="1.0" armature="0.002"/>'
+
+
+def load(tmp_path, text, **kwargs):
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AssemblyModeWarning)
+        return pcontrol.load_robot(path, **kwargs), path
+
+
+def test_actuator_limits(tmp_path):
+    text = replace(URDF_TEXT, ACT2, '<pcontrol:actuator joint="theta2" lower="-0.5" upper="2"/>')
+    text = replace(text, ACT3, '<pcontrol:actuator joint="theta3"/>')
+    robot, _ = load(tmp_path, text)
+    effort3 = float(robot.model.effortLimit[robot.v_index("theta3")])
+    np.testing.assert_array_equal(robot.torque_lower, [-1.0, -0.5, -effort3])
+    np.testing.assert_array_equal(robot.torque_upper, [1.0, 2.0, effort3])
+    np.testing.assert_allclose(
+        robot.model.armature[[robot.v_index(j) for j in robot.actuated_joints]], [0.002, 0.0, 0.0]
+    )
+    text = replace(URDF_TEXT, ACT2, '<pcontrol:actuator joint="theta2" lower="1" upper="1"/>')
+    robot, _ = load(tmp_path, text)
+    assert (robot.torque_lower[1], robot.torque_upper[1]) == (1.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "error", "words", "attributes"),
+    [
+        (
+            ACT3,
+            ACT3.replace("theta3", "theta1"),
+            RobotDescriptionError,
+            "joint 'theta1' is actuated twice",
+            {"joint": "theta1"},
+        ),
+        (
+            ACT2,
+            '<pcontrol:actuator joint="theta2" effort="1" lower="-1"/>',
+            RobotDescriptionError,
+            "gives both effort and lower/upper",
+            {},
+        ),
+        (
+            ACT2,
+            '<pcontrol:actuator joint="theta2" lower="1" upper="-1"/>',
+            RobotDescriptionError,
+            "lower limit 1 above its upper limit -1",
+            {},
+        ),
+        (ACT2, '<pcontrol:actuator joint="theta2" lower="1"/>', RobotDescriptionError, "upper", {}),
+        (
+            ACT2,
+            '<pcontrol:actuator joint="theta2" lower="x" upper="1"/>',
+            RobotDescriptionError,
+            "lower",
+            {},
+        ),
+        (
+            ACT2,
+            '<pcontrol:actuator joint="theta2" effort="-1"/>',
+            RobotDescriptionError,
+            "effort",
+            {},
+        ),
+        (
+            ACT2,
+            '<pcontrol:actuator joint="theta2" armature="1e30"/>',
+            RobotDescriptionError,
+            "armature",
+            {},
+        ),
+        (
+            'joints="theta1 theta2"',
+            'joints="theta1 nothing"',
+            UnknownNameError,
+            "unknown joint 'nothing'",
+            {},
+        ),
+        (
+            '<pcontrol:loop name="loop12" type="point" frame1="tip1"',
+            '<pcontrol:loop name="loop12" type="point"',
+            RobotDescriptionError,
+            "frame1",
+            {},
+        ),
+        ('frame2="tip2"', "", RobotDescriptionError, "frame2", {}),
+        (
+            'amplitude="0.2 0.2" frequency="5 8"',
+            'amplitude="0.2 0.2 0.1" frequency="5 8 3"',
+            RobotDescriptionError,
+            "gives 3 amplitudes for 2 independent coordinates",
+            {"attribute": "amplitude"},
+        ),
+        (
+            '<pcontrol:variant name="vertical" gravity="0 -9.81 0" effort="5.0"/>',
+            '<pcontrol:variant name="vertical" gravity="0 -9.81 0"/>\n    '
+            '<pcontrol:variant name="vertical" effort="2"/>',
+            RobotDescriptionError,
+            "variant 'vertical' given twice",
+            {},
+        ),
+        ('effort="5.0"/>', 'effort="-5"/>', RobotDescriptionError, "effort", {}),
+    ],
+)
+def test_located_errors(tmp_path, old, new, error, words, attributes):
+    text = replace(URDF_TEXT, old, new)
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with pytest.raises(error) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    assert words in str(err)
+    assert str(path) in str(err)
+    for key, value in attributes.items():
+        assert getattr(err, key) == value
+    if new and "\n" not in new:
+        line = (
+            text.count("\n", 0, text.rindex(new)) + 1 if text.count(new) > 1 else line_of(text, new)
+        )
+        assert f"{path}:{line}" in str(err)
+
+
+def test_a_loop_without_type_is_a_point(tmp_path):
+    text = replace(URDF_TEXT, 'name="loop13" type="point"', 'name="loop13"')
+    robot, _ = load(tmp_path, text)
+    assert robot.closures[1].kind == "point"
+
+
+def test_the_composed_text(tmp_path):
+    (tmp_path / "extra.urdf").write_text(EXTRA)
+    include = '<pcontrol:include file="extra.urdf" prefix="x_" parent="base"/>'
+    main = tmp_path / "main.urdf"
+    main.write_text(
+        replace(URDF_TEXT, "<pcontrol:closed_chain>", "<pcontrol:closed_chain>\n    " + include)
+    )
+    text = composed_urdf_text(main)
+    root = etree.fromstring(text.encode())
+    assert root.tag == "robot"
+    assert {"x_SECRET_root", "x_SECRET_tip"} <= {link.get("name") for link in root.iter("link")}
+    assert "x_mount" in {joint.get("name") for joint in root.iter("joint")}
+    assert "provenance" not in text
+    assert "include" not in text
+    assert "\n  <link" in text  # indented
+    copy = tmp_path / "composed.urdf"
+    copy.write_text(text)
+    assert pcontrol.load_robot(copy).n == pcontrol.load_robot(main).n
+    with pytest.raises(RobotDescriptionError):
+        composed_urdf_text(tmp_path / "missing.urdf")
