@@ -1,0 +1,138 @@
+"""The URDF checks' gaps that mutation testing found (docs/testing.md): each structural
+refusal's context (element, attribute, valid, roots, link, problems) and its line."""
+
+from __future__ import annotations
+
+import pytest
+from description_cases import URDF_TEXT, line_of, replace
+
+import pcontrol
+from pcontrol.errors import RobotDescriptionError
+from pcontrol.model.urdf_checks import JOINT_TYPES
+
+LIMIT1 = (
+    '<limit lower="-6.283185307179586" upper="6.283185307179586" effort="1.0" velocity="20.0"/>'
+)
+INERTIAL1 = '<origin xyz="0.125 0 0" rpy="0 0 0"/>\n      <mass value="0.3"/>'
+PROXIMAL1 = '<inertia ixx="3.75e-06" ixy="0" ixz="0" iyy="0.0015625" iyz="0" izz="0.0015625"/>'
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "words", "attributes"),
+    [
+        (
+            '<robot name="redundant_2dof"',
+            '<robot name=""',
+            "<robot> needs a non-empty 'name'",
+            {"attribute": "name"},
+        ),
+        (
+            LIMIT1,
+            LIMIT1.replace('lower="-6.283185307179586"', 'lower="7"'),
+            "(7.0 > 6.283185307179586)",
+            {"element": "limit", "attribute": "lower"},
+        ),
+        (
+            '<joint name="theta1" type="revolute">',
+            '<joint name="theta1" type="hinge">',
+            "type",
+            {"element": "joint", "attribute": "type", "valid": JOINT_TYPES},
+        ),
+        (
+            '<link name="distal1">',
+            '<link name="proximal1">',
+            "link names must be unique",
+            {"element": "link"},
+        ),
+        (
+            '<joint name="phi1" type="revolute">',
+            '<joint name="theta1" type="revolute">',
+            "joint names must be unique",
+            {"element": "joint"},
+        ),
+        (
+            '<parent link="proximal1"/>\n    <child link="distal1"/>',
+            '<child link="distal1"/>',
+            "needs exactly one <parent link=...>",
+            {"element": "parent"},
+        ),
+        (
+            '<parent link="proximal1"/>\n    <child link="distal1"/>',
+            '<parent link="proximal1"/>\n    <child link="nothing"/>',
+            "nothing",
+            {"element": "child"},
+        ),
+        (
+            '<parent link="proximal1"/>\n    <child link="distal1"/>',
+            '<parent link="distal1"/>\n    <child link="distal1"/>',
+            "connects a link to itself",
+            {"element": "child"},
+        ),
+        (
+            '<parent link="proximal1"/>\n    <child link="distal1"/>',
+            '<parent link="proximal1"/>\n    <child link="proximal1"/>',
+            "",
+            {"element": "child"},
+        ),
+        (
+            PROXIMAL1,
+            PROXIMAL1.replace('ixx="3.75e-06"', 'ixx="1"'),
+            "has a non-physical inertial: principal moments",
+            {"element": "inertial", "link": "proximal1"},
+        ),
+        (
+            INERTIAL1,
+            '<origin xyz="0.125 0 0" rpy="0 0"/>\n      <mass value="0.3"/>',
+            "rpy",
+            {"attribute": "rpy"},
+        ),
+        ('<mass value="0.3"/>', "", "needs <mass> and <inertia>", {"element": "inertial"}),
+    ],
+)
+def test_refusals_carry_their_context(tmp_path, old, new, words, attributes):
+    text = replace(URDF_TEXT, old, new)
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    assert words in str(err), str(err)
+    assert str(err).startswith(str(path))
+    for key, value in attributes.items():
+        assert getattr(err, key) == value, key
+    if "link" in attributes:
+        assert err.problems
+        assert err.problems[0].startswith("principal moments")
+
+
+def test_two_roots_are_named(tmp_path):
+    text = replace(
+        URDF_TEXT,
+        '<parent link="base"/>\n    <child link="proximal1"/>',
+        '<parent link="loose"/>\n    <child link="proximal1"/>',
+    )
+    text = replace(
+        text, '<link name="proximal1">', '<link name="loose"/>\n  <link name="proximal1">'
+    )
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError, match="exactly one root") as info:
+        pcontrol.load_robot(path)
+    assert set(info.value.roots) == {"base", "loose"}
+
+
+def test_a_cycle_of_joints_is_located(tmp_path):
+    text = replace(
+        URDF_TEXT,
+        '<parent link="base"/>\n    <child link="proximal1"/>',
+        '<parent link="distal1"/>\n    <child link="proximal1"/>',
+    )
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    assert "is on a cycle of joints" in str(err) or "root" in str(err)
+    assert err.line is not None
+    assert str(path) in str(err)
+    assert line_of(text, "<link") <= err.line
