@@ -11,10 +11,11 @@
     first test that asked for it).
 ``python scripts/mutation_tools.py save WORK RESULTS``
     A run's verdicts and its survivors' diffs kept in ``RESULTS`` (runs accumulate).
-``python scripts/mutation_tools.py summary BASE``
+``python scripts/mutation_tools.py summary BASE [--list]``
     Per module of ``BASE`` (a run's ``WORK/mutants``, or ``RESULTS``): killed, survived,
     equivalent (the mutants listed in docs/testing.md), the score over the non-equivalent
-    ones. Exit status 1 when a survivor is not explained.
+    ones; ``--list`` prints the changes of the survivors docs/testing.md does not explain.
+    Exit status 1 when there are such survivors.
 
 The run itself is ``mutmut run`` in ``WORK`` (scripts/mutation.sh). Documented in
 docs/testing.md.
@@ -280,6 +281,21 @@ def summary(base: Path) -> list[str]:
     return unexplained
 
 
+def print_diffs(base: Path, names: list[str]) -> None:
+    """The changed lines of each mutant in ``names``, from the saved ``.survivors`` files."""
+    wanted = set(names)
+    for file in sorted(base.glob("pcontrol/**/*.py.survivors")):
+        blocks = re.split(r"^# (pcontrol\.\S+)\n", file.read_text(), flags=re.MULTILINE)
+        for name, diff in zip(blocks[1::2], blocks[2::2], strict=True):
+            if name in wanted:
+                changed = [
+                    line.strip()
+                    for line in diff.splitlines()
+                    if line[:1] in "+-" and not line.startswith(("+++", "---"))
+                ]
+                print(f"{name}: {' | '.join(changed)}")
+
+
 _SHOW = """
 import sys
 from mutmut.mutation.diff_apply import get_diff_for_mutant
@@ -307,6 +323,7 @@ def main() -> None:
     p.add_argument("results", type=Path)
     p = sub.add_parser("summary")
     p.add_argument("base", type=Path, help="a run's mutants/ folder, or the saved results")
+    p.add_argument("--list", action="store_true", help="print each unexplained survivor's diff")
     args = parser.parse_args()
     if args.command == "modules":
         for path in modules(args.paths, args.base):
@@ -319,6 +336,8 @@ def main() -> None:
         save(args.work, args.results)
     else:
         unexplained = summary(args.base)
+        if unexplained and args.list:
+            print_diffs(args.base, unexplained)
         if unexplained:
             print(f"{len(unexplained)} survivors not explained in docs/testing.md")
             sys.exit(1)
