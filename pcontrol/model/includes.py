@@ -208,9 +208,8 @@ def _contained(
         resolved = target.resolve()
         allowed = [base.resolve(), *roots]
     except (OSError, RuntimeError) as exc:  # too long, a loop of symbolic links
-        raise source.error(
-            el, f"included file {file!r} cannot be resolved: {exc.strerror or exc}"
-        ) from None
+        reason = getattr(exc, "strerror", None) or exc  # a RuntimeError has no strerror
+        raise source.error(el, f"included file {file!r} cannot be resolved: {reason}") from None
     if not any(resolved == root or resolved.is_relative_to(root) for root in allowed):
         raise source.error(
             el,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from description_cases import MJCF_TEXT, URDF_TEXT, replace
+from description_cases import MJCF_TEXT, URDF_TEXT, line_of, replace
 from include_cases import EXTRA
 from lxml import etree
 
@@ -19,6 +19,7 @@ import pcontrol
 from pcontrol.errors import InvalidInputError, RobotDescriptionError
 from pcontrol.model import includes
 from pcontrol.model.includes import Provenance, _prefixed, include_roots
+from pcontrol.model.urdf import composed_urdf_text
 from pcontrol.model.xmltools import Source
 
 
@@ -54,10 +55,14 @@ def test_prefixed_copies(tmp_path):
     assert meshes == [str((tmp_path / "m/part.stl").resolve()), "package://x/y.stl", "/abs/c.stl"]
     assert next(copied.iter("texture")).get("filename") == str((tmp_path / "t.png").resolve())
     assert [m.get("name") for m in copied.iter("material")] == ["p_red", ""]
-    material = etree.fromstring('<material name="blue"><texture filename="b.png"/></material>')
+    material = etree.fromstring(
+        '<material name="blue"><texture filename="b.png"/><texture filename="package://p/t.png"/>'
+        '<texture filename="/abs/t.png"/></material>'
+    )
     copied = _prefixed(material, "p_", tmp_path)
     assert copied.get("name") == "p_blue"
-    assert copied.find("texture").get("filename") == str((tmp_path / "b.png").resolve())
+    textures = [t.get("filename") for t in copied.iter("texture")]
+    assert textures == [str((tmp_path / "b.png").resolve()), "package://p/t.png", "/abs/t.png"]
     nameless = _prefixed(etree.fromstring("<material/>"), "p_", tmp_path)
     assert nameless.get("name") == "p_"
 
@@ -188,6 +193,21 @@ def test_include_errors_say_where_and_never_quote(tmp_path):
         pcontrol.load_robot(main)
     assert info.value.file == "../outside.urdf"
     assert info.value.allowed == (str(tmp_path.resolve()),)
+    assert f"({tmp_path.resolve()}): absolute paths" in str(info.value)
+    main.write_text(with_include('file="missing.urdf" prefix="x_" parent="base"'))
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(main)
+    assert (info.value.file, info.value.reason) == ("missing.urdf", "not found")
+    (tmp_path / "loop_a").symlink_to(tmp_path / "loop_b")
+    (tmp_path / "loop_b").symlink_to(tmp_path / "loop_a")
+    main.write_text(with_include('file="loop_a" prefix="x_" parent="base"'))
+    with pytest.raises(RobotDescriptionError, match="cannot be resolved") as info:
+        pcontrol.load_robot(main)
+    assert str(info.value).startswith(f"{main}:")
+    main.write_text(with_include('file="extra.urdf" parent="base"'))
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(main)
+    assert str(info.value).startswith(f"{main}:{line_of(main.read_text(), '<pcontrol:include')}: ")
     # a prefix that repeats this robot's names: they are listed
     clash = EXTRA.replace("SECRET_root", "base").replace("SECRET_tip", "tip1")
     (tmp_path / "clash.urdf").write_text(clash)
@@ -198,6 +218,32 @@ def test_include_errors_say_where_and_never_quote(tmp_path):
     assert err.file == str((tmp_path / "clash.urdf").resolve())
     assert set(err.names) == {"base", "tip1"}
     assert "(base, tip1); choose another prefix" in str(err)
+    # a joint's name, and the mount's, clash too
+    (tmp_path / "joint.urdf").write_text(EXTRA.replace("SECRET_joint", "theta1"))
+    main.write_text(with_include('file="joint.urdf" prefix="" parent="base"'))
+    with pytest.raises(
+        RobotDescriptionError, match="repeats the names of 1 links or joints"
+    ) as info:
+        pcontrol.load_robot(main)
+    assert info.value.names == ("theta1",)
+    main.write_text(
+        with_include('file="extra.urdf" prefix="x_" parent="base"').replace(
+            'name="tip1_joint"', 'name="x_mount"'
+        )
+    )
+    with pytest.raises(
+        RobotDescriptionError, match="repeats the names of 1 links or joints"
+    ) as info:
+        pcontrol.load_robot(main)
+    assert info.value.names == ("x_mount",)
+    # a clash with an earlier include's names: only the mount is this robot's own
+    twice = with_include('file="extra.urdf" prefix="x_" parent="base"')
+    again = '<pcontrol:include file="extra.urdf" prefix="x_" parent="base"/>'
+    twice = replace(twice, "<pcontrol:closed_chain>", f"<pcontrol:closed_chain>\n    {again}")
+    main.write_text(twice)
+    with pytest.raises(RobotDescriptionError, match="repeats the names of 4 links") as info:
+        pcontrol.load_robot(main)
+    assert info.value.names == ("x_mount",)
 
 
 def test_an_mjcf_include_keeps_its_childrens_order(tmp_path):
@@ -225,3 +271,32 @@ def test_an_mjcf_include_keeps_its_childrens_order(tmp_path):
     assert str(provenance.source_of(next(root.iter("numeric"))).path).endswith("part.xml")
     robot = pcontrol.load_robot(main)
     assert robot.n == pcontrol.load_robot("redundant_2dof", format="mjcf").n
+
+
+def test_only_links_joints_and_materials_are_copied(tmp_path):
+    extra = EXTRA.replace(
+        '<link name="SECRET_tip"/>',
+        '<link name="SECRET_tip"><visual><geometry><mesh filename="parts/tip.stl"/></geometry>'
+        '</visual></link>\n  <!-- a comment -->\n  <transmission name="t"/>\n'
+        '  <material name="steel"/>',
+    )
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "extra.urdf").write_text(extra)
+    main = tmp_path / "main.urdf"
+    main.write_text(with_include('file="inc/extra.urdf" prefix="x_" parent="base"'))
+    text = composed_urdf_text(main)
+    root = etree.fromstring(text.encode())
+    assert root.find("transmission") is None
+    assert "a comment" not in text
+    assert "x_steel" in {m.get("name") for m in root.findall("material")}
+    mesh = next(root.iter("mesh")).get("filename")
+    assert mesh == str((tmp_path / "inc" / "parts" / "tip.stl").resolve())
+
+
+def test_an_mjcf_include_needs_a_file(tmp_path):
+    main = tmp_path / "main.xml"
+    text = replace(MJCF_TEXT, "<worldbody>", "<include/>\n  <worldbody>")
+    main.write_text(text)
+    with pytest.raises(RobotDescriptionError, match="file") as info:
+        pcontrol.load_robot(main)
+    assert str(info.value).startswith(f"{main}:{line_of(text, '<include/>')}")

@@ -95,7 +95,7 @@ def test_reasons_in_physical_terms():
         f"triangle inequality: pseudo-inertia not positive semi-definite (eigenvalues "
         f"{np.array2string(eig, precision=3)})"
     )
-    negative = np.array([-1.0, 2.0, 2.25])
+    negative = np.array([-1.23456, 2.5, 2.75])
     pi = body(2.0, negative, (0.1, 0.0, 0.0), R)
     reason = check_bodies(pi).reasons[0]
     assert reason.startswith(
@@ -161,6 +161,11 @@ def test_link_problems_words_and_scale():
     # tiny masses are checked per unit mass (an absolute tolerance would pass them)
     assert link_problems(1e-9, 1e-9 * triangle) == [words[0] + " (per unit mass)"]
     assert link_problems(1e-9, 1e-9 * R @ np.diag([1.0, 2.0, 2.999]) @ R.T) == []
+    assert link_problems(2.0, 2.0 * triangle)[0].endswith(")")  # no per-unit-mass suffix
+    assert "(per unit mass)" not in link_problems(2.0, 2.0 * triangle)[0]
+    # an off-diagonal entry in x z: physical; the same in y z would break the triangle
+    assert link_problems(1.0, np.array([[1.0, 0.0, 0.6], [0.0, 2.0, 0.0], [0.6, 0.0, 2.0]])) == []
+    assert link_problems(1.0, np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.6], [0.0, 0.6, 2.0]]))
     assert link_problems(-0.3, np.eye(3)) == ["mass -0.3 < 0"]
     assert link_problems(0.0, np.eye(3))[0].startswith("zero mass with a nonzero rotational")
     assert link_problems(0.0, np.zeros((3, 3))) == []
