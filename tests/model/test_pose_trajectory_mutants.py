@@ -52,7 +52,7 @@ def test_pose_forms_and_refusals():
     for bad, words in (
         (np.eye(3), "must be a pin.SE3"),
         ((p, np.eye(2)), "must be a pin.SE3"),
-        ("abc", "must be a pin.SE3"),
+        ("abc", "a pin.SE3"),
         ((np.full(3, np.nan), R), "NaN or inf"),
         ((np.full(3, 1e7), R), "[m]"),
         ((p, 2.0 * R), "not a rotation matrix"),
@@ -66,7 +66,7 @@ def test_pose_forms_and_refusals():
         assert str(err).startswith("target")
     with pytest.raises(InvalidInputError) as info:
         as_se3(np.eye(3), "target")
-    assert (info.value.expected, info.value.received) == ("SE3", "ndarray")
+    assert (info.value.expected, info.value.received) == ("SE3", "shape (3, 3)")
     with pytest.raises(InvalidInputError) as info:
         as_se3((p, 2.0 * R), "target")
     assert info.value.expected == "R^T R = I, det R = 1"

@@ -71,11 +71,8 @@ def test_constructor_refusals(seed, changes, name, words):
 def test_constructor_refusals_of_the_mechanism(seed):
     with pytest.raises(UnknownNameError, match=r"in robot 'demo' \(demo.urdf\)"):
         build(seed, actuated_joints=["theta1", "nothing", "theta3"])
-    with pytest.raises(RobotDescriptionError) as info:
-        build(seed, actuated_joints=["theta1"])
-    err = info.value
-    assert (err.n_a, err.m) == (1, 2)
-    assert str(err).startswith("robot 'demo' (demo.urdf): ")
+    under = build(seed, actuated_joints=["theta1"])  # under-actuated: a valid description
+    assert (under.n_a, under.m, under.r) == (1, 2, -1)
     loops = [*seed.closures, pcontrol.LoopClosure("loop23", "tip2", "tip3", "point", "x y")]
     with pytest.raises(RobotDescriptionError, match="over-constrained") as info:
         build(seed, closures=loops)

@@ -47,8 +47,13 @@ def test_the_damped_state(seed, state, mu):
     J[seed.idx_i] = np.eye(seed.m)
     J[seed.idx_d] = -inv @ A_i
     np.testing.assert_allclose(damped.J, J, atol=1e-12)
+    # d/dt of -(A_d^T A_d + mu^2 I)^-1 A_d^T A_i along v (tests/model/test_damped.py checks
+    # it against finite differences); the second term is zero without damping
+    G = A_d.T @ A_d + mu**2 * np.eye(A_d.shape[1])
     J_dot = np.zeros_like(J)
-    J_dot[seed.idx_d] = -inv @ (state.A_dot @ J)
+    J_dot[seed.idx_d] = -inv @ (state.A_dot @ J) - np.linalg.solve(
+        G, state.A_dot[:, seed.idx_d].T @ (state.A @ J)
+    )
     np.testing.assert_allclose(damped.J_dot, J_dot, atol=1e-12)
     if mu < 1e-6:
         np.testing.assert_allclose(damped.J, state.J, atol=1e-9)
