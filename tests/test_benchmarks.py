@@ -14,10 +14,20 @@ from pathlib import Path
 
 import pytest
 
+from script_runner import run_batch
+
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
 
+def check_common(data: dict) -> dict:
+    assert data["quick"] is True
+    assert data["machine"]["logical_cores"] >= 1
+    assert data["versions"]["pin"].startswith("4.")
+    return data
+
+
 def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
+    """One benchmark's quick mode in its own process (the sweep starts worker processes)."""
     out = tmp_path / f"{name}.json"
     proc = subprocess.run(
         [sys.executable, str(BENCHMARKS / f"{name}.py"), "--quick", "--json", str(out), *extra],
@@ -25,18 +35,43 @@ def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
         text=True,
         timeout=600,
         cwd=BENCHMARKS,
-        env={**os.environ, "PCONTROL_NO_JIT": "0"},  # they time the compiled path too
+        env={**os.environ, **JIT},
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    data = json.loads(out.read_text())
-    assert data["quick"] is True
-    assert data["machine"]["logical_cores"] >= 1
-    assert data["versions"]["pin"].startswith("4.")
-    return data
+    return check_common(json.loads(out.read_text()))
 
 
-def test_distribution_quick(tmp_path):
-    data = run_quick("distribution", tmp_path, "--plot", str(tmp_path / "d.png"))
+JIT = {"PCONTROL_NO_JIT": "0"}  # they time the compiled path too
+BATCH = ("controller_step", "distribution", "simulation", "scaling", "identification")
+"""The quick modes run one after the other in one process (tests/script_runner.py)."""
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """The JSON of each benchmark of :data:`BATCH`, from one run of them all."""
+    folder = tmp_path_factory.mktemp("benchmarks")
+    argv = {"distribution": ["--plot", str(folder / "d.png")]}
+    specs = [
+        {
+            "script": BENCHMARKS / f"{name}.py",
+            "argv": ["--quick", "--json", str(folder / f"{name}.json"), *argv.get(name, [])],
+            "cwd": str(BENCHMARKS),
+        }
+        for name in BATCH
+    ]
+    results = dict(zip(BATCH, run_batch(specs, folder, env=JIT, timeout=900), strict=True))
+
+    def get(name: str) -> tuple[dict, Path]:
+        result = results[name]
+        assert result["status"] == 0, result["stderr"][-3000:]
+        assert result["stdout"].strip()  # the table
+        return check_common(json.loads((folder / f"{name}.json").read_text())), folder
+
+    return get
+
+
+def test_distribution_quick(quick):
+    data, folder = quick("distribution")
     methods = {row["method"] for row in data["rows"]}
     assert {
         "min_norm (closed form)",
@@ -51,11 +86,11 @@ def test_distribution_quick(tmp_path):
             assert row["limit_violation_Nm"] == 0.0
     exact = [r for r in data["rows"] if r["method"].startswith(("qp osqp in place", "qp quadprog"))]
     assert all(r["max_diff_to_exact_Nm"] < 1e-6 for r in exact)
-    assert (tmp_path / "d.png").stat().st_size > 1000
+    assert (folder / "d.png").stat().st_size > 1000
 
 
-def test_controller_step_quick(tmp_path):
-    data = run_quick("controller_step", tmp_path)
+def test_controller_step_quick(quick):
+    data, _ = quick("controller_step")
     names = [row["what"] for row in data["step"]]
     assert names[0].startswith("kernel floor")
     assert {"step, min_norm, fused", "step, min_norm, numpy path"} <= set(names)
@@ -63,8 +98,8 @@ def test_controller_step_quick(tmp_path):
     assert len(data["block_ratios"]["fused min_norm / kernel floor"]) >= 2
 
 
-def test_simulation_quick(tmp_path):
-    data = run_quick("simulation", tmp_path)
+def test_simulation_quick(quick):
+    data, _ = quick("simulation")
     plants = {row["plant"]: row for row in data["rows"]}
     assert "pcontrol reduced plant (default), compiled" in plants
     assert all(row["sim_per_wall"] > 0 for row in data["rows"])
@@ -74,9 +109,8 @@ def test_simulation_quick(tmp_path):
     assert max(errors) - min(errors) < 0.1
 
 
-def test_scaling_quick(tmp_path):
-    pytest.importorskip("pcontrol.robots")
-    data = run_quick("scaling", tmp_path)
+def test_scaling_quick(quick):
+    data, _ = quick("scaling")
     assert len(data["rows"]) >= 3
     assert "planar_step" in data["fits"]
 
@@ -134,8 +168,8 @@ def test_sweep_executors_give_the_same_runs(sweeps):
             assert abs(x - b[key]) <= 1e-12 * max(1.0, abs(x)), (task, key, x, b[key])
 
 
-def test_identification_quick(tmp_path):
-    data = run_quick("identification", tmp_path)
+def test_identification_quick(quick):
+    data, _ = quick("identification")
     rows = {(r["reference"], r["noise"], r["form"]): r for r in data["rows"]}
     exact = rows[("paper (5, 8 rad/s)", "0", "energy, 10 periods")]
     assert exact["error_median"] < 1e-6
