@@ -11,17 +11,34 @@ path (``jit=False``), side by side with:
   their time variation, two regressor calls), alone;
 * the stages of the fused step (its two kernels, the regressor calls, the rest);
 * MuJoCo's ``mj_step`` (RK4, 1 ms) and ``mj_forward`` on the same robot (its MJCF), when
-  ``mujoco`` is installed, and PlaCo's whole step when ``placo`` is (it is not here).
+  ``mujoco`` is installed;
+* with ``--placo-python PATH``, PlaCo's whole step on the same robot, as an optional
+  comparison: PlaCo pins a Pinocchio 3 that cannot be installed beside pcontrol's
+  Pinocchio 4, so PATH is the interpreter of an environment of its own
+  (``python -m venv V && V/bin/pip install placo``); the worker ``_placo_step.py`` runs
+  there, builds the robot with PlaCo's loop closures (``DynamicsSolver``: relative position
+  tasks with task contacts, zero torque on the passive joints, an end-effector position
+  task on pcontrol's reference, the torque limits) and times, block by block between this
+  script's blocks, one period: set the state, kinematics, targets, the QP, the torques.
+  Its solution is checked here (the loops' acceleration, pcontrol's minimum-norm inverse
+  dynamics of its accelerations, a tracking run), as PlaCo computes it and with the
+  velocity-product term of its loop-closing tasks corrected (PlaCo 0.10.2 takes the
+  angular rows of the Jacobians' time variation there: its loops are closed at the
+  acceleration level only at rest; the timed step is PlaCo's own). Without the option,
+  not measured.
 
 Timings are medians of repeated calls, measured in interleaved blocks (every row in
 every block, so that they see the same machine load); ranges over the blocks are given.
 
-    python benchmarks/controller_step.py [--quick] [--json PATH]
+    python benchmarks/controller_step.py [--quick] [--json PATH] [--placo-python PATH]
 """
 
 from __future__ import annotations
 
 import importlib.util
+import json
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -138,6 +155,129 @@ def mujoco_calls():
     }
 
 
+PLACO_ROW = "PlaCo whole step (DynamicsSolver QP), same robot"
+PLACO_WORKER = Path(__file__).resolve().parent / "_placo_step.py"
+# pcontrol's default gains, Lambda1 = 20 1/s and K_d = 40 M_bar: s = e_dot + 20 e decays
+# at 40 1/s, (d/dt + 20)(d/dt + 40) e = 0; PlaCo's task e_ddot + kd e_dot + kp e = 0 with
+# the same poles
+PLACO_KP, PLACO_KD = 20.0 * 40.0, 20.0 + 40.0
+
+
+def effector_motion(robot, traj, t: float, frame: str = "end_effector") -> list[list[float]]:
+    """Position, velocity and acceleration [m, m/s, m/s^2] of a frame on the reference."""
+    ref = traj(t)
+    rs = robot.reduced_state(ref.position, ref.velocity)
+    a = rs.J @ ref.acceleration + rs.J_dot @ ref.velocity
+    model, data, f = robot.model, robot.model.createData(), robot.frame_id(frame)
+    pin.forwardKinematics(model, data, rs.q, rs.v, a)
+    pin.updateFramePlacements(model, data)
+    lwa = pin.LOCAL_WORLD_ALIGNED
+    return [
+        data.oMf[f].translation.tolist(),
+        pin.getFrameVelocity(model, data, f, lwa).linear.tolist(),
+        pin.getFrameClassicalAcceleration(model, data, f, lwa).linear.tolist(),
+    ]
+
+
+class PlacoWorker:
+    """PlaCo's step timed by ``_placo_step.py`` under another interpreter (see the module)."""
+
+    def __init__(self, python: str, repeat: int, number: int, track_steps: int) -> None:
+        robot, ctrl, state, _ = setup()
+        traj = ctrl.cfg.trajectory
+        motion = [effector_motion(robot, traj, 0.1 + 1e-3 * i) for i in range(track_steps)]
+        passive = [j for j in robot.joint_names if j not in robot.actuated_joints]
+        limits = np.minimum(-robot.torque_lower, robot.torque_upper)  # PlaCo's are symmetric
+        payload = {
+            "urdf": str(robot.source),
+            "joints": list(robot.joint_names),
+            "actuated": list(robot.actuated_joints),
+            "passive": passive,
+            "rotor_inertia": {
+                j: float(robot.model.armature[robot.v_index(j)]) for j in robot.actuated_joints
+            },
+            "torque_limits": dict(zip(robot.actuated_joints, limits.tolist(), strict=True)),
+            "gravity": robot.gravity.tolist(),
+            "closures": [[c.frame1, c.frame2, "".join(c.rows)] for c in robot.closures],
+            "frame": "end_effector",
+            "frame_axes": "xy",  # the plane of the mechanism (z cannot move)
+            "kp": PLACO_KP,
+            "kd": PLACO_KD,
+            "period": ctrl.cfg.period,
+            "q": state.q.tolist(),
+            "v": state.v.tolist(),
+            "target": motion[0],
+            "track": {
+                "dt": 1e-3,
+                **{k: [m[i] for m in motion] for i, k in enumerate(("p", "dp", "ddp"))},
+            },
+            "repeat": repeat,
+            "number": number,
+        }
+        self._proc = subprocess.Popen(
+            [python, str(PLACO_WORKER)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            # its stderr is this script's (an error there is printed above ours)
+            text=True,
+        )
+        ready = self._send(payload, "ready")
+        self.info = {k: v for k, v in ready.items() if k != "kind"}
+        self.info["interpreter"] = python
+        self.info["oracle"] = {
+            name: placo_oracle(state, ready["check"][name])
+            for name in ("as_is", "closures_corrected")
+        }
+
+    def _send(self, message: dict, kind: str) -> dict:
+        self._proc.stdin.write(json.dumps(message) + "\n")
+        self._proc.stdin.flush()
+        while True:
+            line = self._proc.stdout.readline()
+            if not line:
+                code = self._proc.wait(timeout=30)
+                raise RuntimeError(f"the PlaCo worker ended (exit code {code}; its error above)")
+            if line.startswith("{"):  # PlaCo's own prints (if any) are not JSON lines
+                answer = json.loads(line)
+                if answer.get("kind") == kind:
+                    return answer
+
+    def __call__(self) -> np.ndarray:
+        """One block of per-call times [s]."""
+        return np.asarray(self._send({"kind": "block"}, "samples")["seconds"])
+
+    def close(self) -> None:
+        if self._proc.poll() is None:
+            self._proc.stdin.write(json.dumps({"kind": "quit"}) + "\n")
+            self._proc.stdin.close()
+            self._proc.wait(timeout=30)
+
+
+def placo_oracle(state, check: dict) -> dict:
+    """PlaCo's solution at the measured state against pcontrol's model of the robot.
+
+    How far its joint accelerations are from the loops' acceleration A qdd + Adot v = 0,
+    and its actuator torques (for its accelerations, the minimum of its torque
+    regularisation) from pcontrol's minimum-norm inverse dynamics of its independent
+    accelerations. Both vanish, to PlaCo's QP regularisation (1e-8 on every variable
+    against a torque cost of 1e-3), once its closures' velocity-product term is corrected
+    (``_placo_step.PlacoStep.fix_closures``): the two libraries model the same robot.
+    """
+    qdd = np.asarray(check["qdd"])[6:]  # after the (masked) floating base
+    robot = state.robot
+    ref = pcontrol.inverse_dynamics(state, qdd[robot.idx_i])
+    tau = np.asarray(check["tau_actuated"])
+    return {
+        "closure_acceleration_residual": float(np.abs(state.A @ qdd + state.drift).max()),
+        "pcontrol_min_norm_torques_Nm": ref.tau_a.tolist(),
+        "placo_torques_Nm": tau.tolist(),
+        "max_torque_difference_Nm": float(np.abs(tau - ref.tau_a).max()),
+        "relative_torque_difference": float(
+            np.abs(tau - ref.tau_a).max() / np.abs(ref.tau_a).max()
+        ),
+    }
+
+
 STEPS = (
     ("min_norm", "min_norm", {}),
     ("exact_bounded", "exact_bounded", {}),
@@ -147,17 +287,22 @@ STEPS = (
 )
 
 
-def measure(quick: bool) -> tuple[list[dict], dict]:
+def measure(quick: bool, placo_python: str | None = None) -> tuple[list[dict], dict]:
     repeat, number, blocks = (15, 10, 2) if quick else (60, 40, 5)
     robot, _, state, _ = setup()
     calls: dict[str, object] = {
         "kernel floor (the numpy step's Pinocchio calls)": kernel_floor(robot, state),
         "fused floor (the fused step's Pinocchio calls)": fused_floor(robot, state),
     }
+    placo = None
+    if placo_python is not None:
+        placo = PlacoWorker(placo_python, repeat, number, 100 if quick else 300)
     for label, dist, opts in STEPS:
         for jit in (True, False):
             _, c, s, f = setup(dist, jit=jit, **opts)
             calls[f"step, {label}, {'fused' if jit else 'numpy path'}"] = one_step(c, s, f)
+            if placo is not None and label == "min_norm" and jit:
+                calls[PLACO_ROW] = placo  # its blocks right after those of the fused step
     _, c, s, f = setup()
     one_step(c, s, f)
     calls.update(fused_stages(c, s, f))
@@ -165,15 +310,20 @@ def measure(quick: bool) -> tuple[list[dict], dict]:
         calls.update(mujoco_calls())
     else:
         print("mujoco is not installed: its rows are skipped (pip install pcontrol[mujoco])")
-    if importlib.util.find_spec("placo") is None:
-        print("placo is not installed: its row is skipped")
     raw: dict[str, list[np.ndarray]] = {name: [] for name in calls}
-    for _ in range(blocks):
-        for name, func in calls.items():
-            slow = "qpsolvers" in name or "numpy path" in name
-            raw[name].append(
-                samples(func, repeat=repeat, number=max(1, number // (10 if slow else 1)))
-            )
+    try:
+        for _ in range(blocks):
+            for name, func in calls.items():
+                if func is placo:
+                    raw[name].append(placo())
+                    continue
+                slow = "qpsolvers" in name or "numpy path" in name
+                raw[name].append(
+                    samples(func, repeat=repeat, number=max(1, number // (10 if slow else 1)))
+                )
+    finally:
+        if placo is not None:
+            placo.close()
     rows = []
     for name in calls:
         medians = [float(np.median(t)) * 1e6 for t in raw[name]]
@@ -188,9 +338,10 @@ def measure(quick: bool) -> tuple[list[dict], dict]:
     for r in rows:
         r["x_kernel_floor"] = r["median_us"] / floor
         r["x_fused_floor"] = r["median_us"] / fused_floor_us
-        if r["what"].startswith("step"):
+        if r["what"].startswith("step") or r["what"] == PLACO_ROW:
             r["x_fused_min_norm"] = r["median_us"] / closed
-    # ratios per block (the targets: fused step <= 2 x floor, QP <= 3 x min_norm)
+    # ratios per block (the targets: fused step <= 2 x floor, QP <= 3 x min_norm, fused
+    # min_norm <= 1 x PlaCo's whole step)
     block_ratios = {
         "fused min_norm / kernel floor": _ratio(raw, "step, min_norm, fused", floor_key()),
         "fused exact_bounded / kernel floor": _ratio(
@@ -203,7 +354,16 @@ def measure(quick: bool) -> tuple[list[dict], dict]:
             raw, "step, min_norm, numpy path", "step, min_norm, fused"
         ),
     }
-    return rows, {"raw_samples_s": raw, "block_ratios": block_ratios}
+    if placo is None:
+        placo_info = {"measured": False, "reason": "no --placo-python given"}
+    else:
+        block_ratios["fused min_norm / PlaCo"] = _ratio(raw, "step, min_norm, fused", PLACO_ROW)
+        placo_info = {
+            "measured": True,
+            "ratio_fused_min_norm_over_placo": closed / by[PLACO_ROW]["median_us"],
+            **placo.info,
+        }
+    return rows, {"raw_samples_s": raw, "block_ratios": block_ratios, "placo": placo_info}
 
 
 def floor_key() -> str:
@@ -214,12 +374,49 @@ def _ratio(raw, a, b) -> list[float]:
     return [float(np.median(x) / np.median(y)) for x, y in zip(raw[a], raw[b], strict=True)]
 
 
+def print_placo(info: dict) -> None:
+    """PlaCo's versions and the checks of its solution."""
+    qp = info["check"]["qp"]
+    print(
+        f"PlaCo {info['placo']} (pin {info['pin']}, Python {info['python']}): fused min_norm "
+        f"/ PlaCo = {info['ratio_fused_min_norm_over_placo']:.2f}; its QP: "
+        f"{qp['variables']} variables, {qp['fixed_variables']} fixed and "
+        f"{qp['determined_variables']} eliminated by its hard equalities, "
+        f"{qp['free_variables']} free, {qp['inequalities']} inequalities"
+    )
+    for name in ("as_is", "closures_corrected"):
+        check, oracle = info["check"][name], info["oracle"][name]
+        track = check["tracking"]
+        print(
+            f"  PlaCo {name.replace('_', ' ')}: solved {check['success']}, torques finite "
+            f"{check['torques_finite']}; loops' acceleration residual "
+            f"{oracle['closure_acceleration_residual']:.1e} m/s^2; torques "
+            f"{np.round(oracle['placo_torques_Nm'], 4)} Nm, pcontrol's minimum-norm inverse "
+            f"dynamics of its accelerations {np.round(oracle['pcontrol_min_norm_torques_Nm'], 4)}"
+            f" (max difference {oracle['max_torque_difference_Nm']:.1e}); tracking "
+            f"{track['steps']} x {track['dt_s'] * 1e3:g} ms: end-effector error "
+            f"{track['first_error_m'] * 1e3:.3f} -> {track['last_error_m'] * 1e3:.4f} mm, loops "
+            f"within {track['max_closure_error_m'] * 1e3:.3f} mm, all solved and finite "
+            f"{track['all_solved_finite']}"
+        )
+
+
 def main() -> None:
-    args = parser(__doc__.splitlines()[0]).parse_args()
-    rows, extra = measure(args.quick)
+    p = parser(__doc__.splitlines()[0])
+    p.add_argument(
+        "--placo-python",
+        default=None,
+        metavar="PATH",
+        help="the Python of an environment with placo installed: adds PlaCo's whole step",
+    )
+    args = p.parse_args()
+    rows, extra = measure(args.quick, args.placo_python)
+    shown = rows
+    if not extra["placo"]["measured"]:
+        shown = [*rows, {"what": f"{PLACO_ROW}: not measured (--placo-python PATH)"}]
     print(
         table(
-            rows,
+            shown,
             [
                 ("what", "controller step (redundant_2dof)", "s"),
                 ("median_us", "median us", ".1f"),
@@ -234,6 +431,8 @@ def main() -> None:
     )
     for name, ratios in extra["block_ratios"].items():
         print(f"{name}: blocks {min(ratios):.2f} .. {max(ratios):.2f}")
+    if extra["placo"]["measured"]:
+        print_placo(extra["placo"])
     write_json(
         args.json,
         {"benchmark": "controller_step", "quick": args.quick, "step": rows, **extra},
