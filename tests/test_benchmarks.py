@@ -18,6 +18,11 @@ BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
 
 def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
+    return run_quick_output(name, tmp_path, *extra)[0]
+
+
+def run_quick_output(name: str, tmp_path: Path, *extra: str) -> tuple[dict, str]:
+    """A script's quick run: its JSON and what it printed."""
     out = tmp_path / f"{name}.json"
     proc = subprocess.run(
         [sys.executable, str(BENCHMARKS / f"{name}.py"), "--quick", "--json", str(out), *extra],
@@ -32,7 +37,7 @@ def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
     assert data["quick"] is True
     assert data["machine"]["logical_cores"] >= 1
     assert data["versions"]["pin"].startswith("4.")
-    return data
+    return data, proc.stdout
 
 
 def test_distribution_quick(tmp_path):
@@ -54,13 +59,62 @@ def test_distribution_quick(tmp_path):
     assert (tmp_path / "d.png").stat().st_size > 1000
 
 
+PLACO_ROW = "PlaCo whole step (DynamicsSolver QP), same robot"
+
+
 def test_controller_step_quick(tmp_path):
-    data = run_quick("controller_step", tmp_path)
+    data, printed = run_quick_output("controller_step", tmp_path)
     names = [row["what"] for row in data["step"]]
     assert names[0].startswith("kernel floor")
     assert {"step, min_norm, fused", "step, min_norm, numpy path"} <= set(names)
     assert all(row["median_us"] > 0 for row in data["step"])
     assert len(data["block_ratios"]["fused min_norm / kernel floor"]) >= 2
+    # PlaCo is optional (--placo-python): without it, its row says so and nothing is timed
+    assert data["placo"] == {"measured": False, "reason": "no --placo-python given"}
+    assert f"{PLACO_ROW}: not measured (--placo-python PATH)" in printed
+    assert PLACO_ROW not in names
+    assert "fused min_norm / PlaCo" not in data["block_ratios"]
+
+
+@pytest.mark.skipif(
+    not os.environ.get("PCONTROL_PLACO_PYTHON"),
+    reason="PlaCo's comparison needs PCONTROL_PLACO_PYTHON: a Python with placo installed",
+)
+def test_controller_step_placo_quick(tmp_path):
+    """With PlaCo's Python, its whole step is timed block by block beside pcontrol's and its
+    solution is checked against pcontrol's model of the same robot."""
+    python = os.environ["PCONTROL_PLACO_PYTHON"]
+    data, printed = run_quick_output("controller_step", tmp_path, "--placo-python", python)
+    rows = {row["what"]: row for row in data["step"]}
+    assert rows[PLACO_ROW]["median_us"] > 0
+    blocks = data["raw_samples_s"]
+    ratios = data["block_ratios"]["fused min_norm / PlaCo"]
+    assert len(ratios) == len(blocks[PLACO_ROW]) == len(blocks["step, min_norm, fused"]) >= 2
+    placo = data["placo"]
+    assert placo["measured"] is True
+    assert placo["interpreter"] == python
+    assert placo["ratio_fused_min_norm_over_placo"] == pytest.approx(
+        rows["step, min_norm, fused"]["median_us"] / rows[PLACO_ROW]["median_us"], rel=1e-12
+    )
+    assert "fused min_norm / PlaCo" in printed
+    for name in ("as_is", "closures_corrected"):
+        check, track = placo["check"][name], placo["check"][name]["tracking"]
+        assert check["success"]
+        assert check["torques_finite"]
+        assert track["all_solved_finite"]
+        # tracking from 1 mrad off: 0.50 -> 0.027 mm in 0.1 s (quick), both variants
+        assert track["last_error_m"] < 0.1 * track["first_error_m"]
+    # corrected, PlaCo's loops hold to rounding and its torques are pcontrol's minimum-norm
+    # inverse dynamics of its accelerations (measured 3.3e-6 Nm: PlaCo's 1e-8
+    # regularisation of every QP variable against its torque cost 1e-3)
+    oracle = placo["oracle"]["closures_corrected"]
+    assert oracle["closure_acceleration_residual"] < 1e-10  # measured 5e-14 m/s^2
+    assert oracle["max_torque_difference_Nm"] < 1e-4
+    assert placo["check"]["closures_corrected"]["tracking"]["max_closure_error_m"] < 1e-4
+    if placo["placo"] == "0.10.2":
+        # as PlaCo computes it, the loops' acceleration misses its velocity products (what
+        # the README states for this version): 0.91 m/s^2 at this state
+        assert placo["oracle"]["as_is"]["closure_acceleration_residual"] > 0.1
 
 
 def test_simulation_quick(tmp_path):
