@@ -168,6 +168,7 @@ class PlacoStep:
             "last_error_m": errors[-1],
             "max_error_m": max(errors),
             "max_closure_error_m": closure,
+            "error_every_10_steps_m": errors[::10],
             "all_solved_finite": finite,
         }
 
