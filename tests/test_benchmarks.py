@@ -28,6 +28,11 @@ def check_common(data: dict) -> dict:
 
 def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
     """One benchmark's quick mode in its own process (the sweep starts worker processes)."""
+    return run_quick_output(name, tmp_path, *extra)[0]
+
+
+def run_quick_output(name: str, tmp_path: Path, *extra: str) -> tuple[dict, str]:
+    """A script's quick run in its own process: its JSON and what it printed."""
     out = tmp_path / f"{name}.json"
     proc = subprocess.run(
         [sys.executable, str(BENCHMARKS / f"{name}.py"), "--quick", "--json", str(out), *extra],
@@ -38,7 +43,7 @@ def run_quick(name: str, tmp_path: Path, *extra: str) -> dict:
         env={**os.environ, **JIT},
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    return check_common(json.loads(out.read_text()))
+    return check_common(json.loads(out.read_text())), proc.stdout
 
 
 JIT = {"PCONTROL_NO_JIT": "0"}  # they time the compiled path too
@@ -61,17 +66,18 @@ def quick(tmp_path_factory):
     ]
     results = dict(zip(BATCH, run_batch(specs, folder, env=JIT, timeout=900), strict=True))
 
-    def get(name: str) -> tuple[dict, Path]:
+    def get(name: str) -> tuple[dict, Path, str]:
         result = results[name]
         assert result["status"] == 0, result["stderr"][-3000:]
         assert result["stdout"].strip()  # the table
-        return check_common(json.loads((folder / f"{name}.json").read_text())), folder
+        data = check_common(json.loads((folder / f"{name}.json").read_text()))
+        return data, folder, result["stdout"]
 
     return get
 
 
 def test_distribution_quick(quick):
-    data, folder = quick("distribution")
+    data, folder, _ = quick("distribution")
     methods = {row["method"] for row in data["rows"]}
     assert {
         "min_norm (closed form)",
@@ -89,17 +95,66 @@ def test_distribution_quick(quick):
     assert (folder / "d.png").stat().st_size > 1000
 
 
+PLACO_ROW = "PlaCo whole step (DynamicsSolver QP), same robot"
+
+
 def test_controller_step_quick(quick):
-    data, _ = quick("controller_step")
+    data, _, printed = quick("controller_step")
     names = [row["what"] for row in data["step"]]
     assert names[0].startswith("kernel floor")
     assert {"step, min_norm, fused", "step, min_norm, numpy path"} <= set(names)
     assert all(row["median_us"] > 0 for row in data["step"])
     assert len(data["block_ratios"]["fused min_norm / kernel floor"]) >= 2
+    # PlaCo is optional (--placo-python): without it, its row says so and nothing is timed
+    assert data["placo"] == {"measured": False, "reason": "no --placo-python given"}
+    assert f"{PLACO_ROW}: not measured (--placo-python PATH)" in printed
+    assert PLACO_ROW not in names
+    assert "fused min_norm / PlaCo" not in data["block_ratios"]
+
+
+@pytest.mark.skipif(
+    not os.environ.get("PCONTROL_PLACO_PYTHON"),
+    reason="PlaCo's comparison needs PCONTROL_PLACO_PYTHON: a Python with placo installed",
+)
+def test_controller_step_placo_quick(tmp_path):
+    """With PlaCo's Python, its whole step is timed block by block beside pcontrol's and its
+    solution is checked against pcontrol's model of the same robot."""
+    python = os.environ["PCONTROL_PLACO_PYTHON"]
+    data, printed = run_quick_output("controller_step", tmp_path, "--placo-python", python)
+    rows = {row["what"]: row for row in data["step"]}
+    assert rows[PLACO_ROW]["median_us"] > 0
+    blocks = data["raw_samples_s"]
+    ratios = data["block_ratios"]["fused min_norm / PlaCo"]
+    assert len(ratios) == len(blocks[PLACO_ROW]) == len(blocks["step, min_norm, fused"]) >= 2
+    placo = data["placo"]
+    assert placo["measured"] is True
+    assert placo["interpreter"] == python
+    assert placo["ratio_fused_min_norm_over_placo"] == pytest.approx(
+        rows["step, min_norm, fused"]["median_us"] / rows[PLACO_ROW]["median_us"], rel=1e-12
+    )
+    assert "fused min_norm / PlaCo" in printed
+    for name in ("as_is", "closures_corrected"):
+        check, track = placo["check"][name], placo["check"][name]["tracking"]
+        assert check["success"]
+        assert check["torques_finite"]
+        assert track["all_solved_finite"]
+        # tracking from 1 mrad off: 0.50 -> 0.027 mm in 0.1 s (quick), both variants
+        assert track["last_error_m"] < 0.1 * track["first_error_m"]
+    # corrected, PlaCo's loops hold to rounding and its torques are pcontrol's minimum-norm
+    # inverse dynamics of its accelerations (measured 3.3e-6 Nm: PlaCo's 1e-8
+    # regularisation of every QP variable against its torque cost 1e-3)
+    oracle = placo["oracle"]["closures_corrected"]
+    assert oracle["closure_acceleration_residual"] < 1e-10  # measured 5e-14 m/s^2
+    assert oracle["max_torque_difference_Nm"] < 1e-4
+    assert placo["check"]["closures_corrected"]["tracking"]["max_closure_error_m"] < 1e-4
+    if placo["placo"] == "0.10.2":
+        # as PlaCo computes it, the loops' acceleration misses its velocity products (what
+        # the README states for this version): 0.91 m/s^2 at this state
+        assert placo["oracle"]["as_is"]["closure_acceleration_residual"] > 0.1
 
 
 def test_simulation_quick(quick):
-    data, _ = quick("simulation")
+    data, _, _ = quick("simulation")
     plants = {row["plant"]: row for row in data["rows"]}
     assert "pcontrol reduced plant (default), compiled" in plants
     assert all(row["sim_per_wall"] > 0 for row in data["rows"])
@@ -110,7 +165,7 @@ def test_simulation_quick(quick):
 
 
 def test_scaling_quick(quick):
-    data, _ = quick("scaling")
+    data, _, _ = quick("scaling")
     assert len(data["rows"]) >= 3
     assert "planar_step" in data["fits"]
 
@@ -169,7 +224,7 @@ def test_sweep_executors_give_the_same_runs(sweeps):
 
 
 def test_identification_quick(quick):
-    data, _ = quick("identification")
+    data, _, _ = quick("identification")
     rows = {(r["reference"], r["noise"], r["form"]): r for r in data["rows"]}
     exact = rows[("paper (5, 8 rad/s)", "0", "energy, 10 periods")]
     assert exact["error_median"] < 1e-6
