@@ -8,7 +8,7 @@ geometries of the adaptive law (``box``: estimates clipped into sign bounds; ``p
 the natural metric and the pseudo-inertia projection). Statistics per (error, gains,
 geometry) cell over the seeds: RMS and max tracking error, RMS error over the last second,
 peak torque, fraction of saturated or infeasible steps, the number of steps whose estimate
-was not a physical body (``physical_consistency`` at every step), and the last-second
+was not a physical body (``physical_consistency``'s test at every step), and the last-second
 error of the law with adaptation off.
 
 Tasks run on any ``concurrent.futures`` executor: local processes by default
@@ -35,7 +35,7 @@ from _common import parser, table, write_json
 def run_one(task: dict) -> dict:
     """One closed-loop run (importable by worker processes)."""
     import pcontrol
-    from pcontrol.model.parameters import physical_consistency
+    from pcontrol.model.parameters import physical_steps
 
     robot = pcontrol.load_robot("redundant_2dof")
     traj = pcontrol.paper_trajectory()
@@ -62,7 +62,7 @@ def run_one(task: dict) -> dict:
         "rms_last_second_rad": float(np.sqrt(np.mean(np.square(m["rms_error_last_second_rad"])))),
         "peak_torque_Nm": float(np.abs(res.tau_a).max()),
         "saturated_fraction": (m["saturated_steps"] + m["infeasible_steps"]) / len(res.t),
-        "nonphysical_steps": sum(bool(physical_consistency(robot.model, p)) for p in res.p_hat),
+        "nonphysical_steps": int(np.count_nonzero(~physical_steps(robot.model, res.p_hat))),
         "wall_s": time.perf_counter() - start,
     }
 

@@ -34,6 +34,7 @@ from .parameters import (
     parameters_from_links,
     perturb_parameters,
     physical_consistency,
+    physical_steps,
 )
 from .pose_trajectory import PoseSample, PoseTrajectory
 from .robot import Robot
@@ -72,6 +73,7 @@ __all__ = [
     "parameters_from_links",
     "perturb_parameters",
     "physical_consistency",
+    "physical_steps",
     "read_robot",
     "write_mjcf",
 ]

@@ -90,8 +90,9 @@ class BodyCheck(NamedTuple):
         physical: Whether each body passes: smallest eigenvalue >= -tolerance * scale, and
             a body of zero mass has a zero pseudo-inertia (n_b,) bool.
         reasons: For each failing body, what the failure means physically ("" if it
-            passes): negative mass, first moment without mass, inertia about the centre of
-            mass not positive semi-definite, or the triangle inequality.
+            passes): negative mass, first moment without mass, inertia about the centre
+            of mass not positive semi-definite, or the triangle inequality; empty when
+            not asked for.
     """
 
     eigenvalues: np.ndarray
@@ -100,12 +101,14 @@ class BodyCheck(NamedTuple):
     reasons: tuple[str, ...]
 
 
-def check_bodies(pi: np.ndarray, tolerance: float = 1e-12) -> BodyCheck:
+def check_bodies(pi: np.ndarray, tolerance: float = 1e-12, explain: bool = True) -> BodyCheck:
     r"""The pseudo-inertia test :math:`\mathcal J(\pi_b) \succeq 0` of every body.
 
     Args:
         pi: Dynamic parameters of the bodies (n_b, 10).
         tolerance: Relative tolerance on the smallest eigenvalue (of the largest).
+        explain: Write the failing bodies' reasons (about 40 us each); without, ``reasons``
+            is empty (the verdicts of many estimates at once).
 
     Returns:
         Eigenvalues, scales, the verdicts and readable reasons.
@@ -119,6 +122,8 @@ def check_bodies(pi: np.ndarray, tolerance: float = 1e-12) -> BodyCheck:
     massless = pi[:, 0] <= tolerance * scale
     empty = np.abs(pi).max(axis=1) <= tolerance * np.maximum(1.0, scale)
     ok = (eig[:, 0] >= -tolerance * scale) & (~massless | empty)
+    if not explain:
+        return BodyCheck(eig, scale, ok, ())
     reasons = tuple("" if good else _reason(p) for good, p in zip(ok, pi, strict=True))
     return BodyCheck(eig, scale, ok, reasons)
 

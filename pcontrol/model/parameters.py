@@ -26,7 +26,15 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
-from ..validation import as_flag, as_instance, as_integer, as_scalar, as_vector, brief
+from ..validation import (
+    as_flag,
+    as_instance,
+    as_integer,
+    as_real_array,
+    as_scalar,
+    as_vector,
+    brief,
+)
 from .inertia import check_bodies
 
 __all__ = [
@@ -38,6 +46,7 @@ __all__ = [
     "parameters_from_links",
     "perturb_parameters",
     "physical_consistency",
+    "physical_steps",
     "require_physical",
     "set_model_parameters",
 ]
@@ -265,6 +274,42 @@ def physical_consistency(model: pin.Model, p: np.ndarray, tolerance: float = 1e-
             f"negative armature at velocity indices {np.flatnonzero(arm < -tolerance).tolist()}"
         )
     return problems
+
+
+def physical_steps(model: pin.Model, P: np.ndarray, tolerance: float = 1e-12) -> np.ndarray:
+    """Whether each row of P is physical: :func:`physical_consistency`'s test, vectorised.
+
+    For the estimates of a whole run at once (``SimulationResult.p_hat``): the same
+    verdicts as ``not physical_consistency(model, p)`` for every row, without the messages
+    (their writing costs about 40 us per non-physical body).
+
+    Args:
+        model: The model giving the layout.
+        P: Parameters, one set per row (T, n_p).
+        tolerance: As in :func:`physical_consistency`, in [0, 1].
+
+    Returns:
+        (T,) bool, True where every body's pseudo-inertia is positive semi-definite (to
+        the tolerance) and every armature >= -tolerance.
+
+    Raises:
+        InvalidInputError: Not a model, P not (T, n_p) finite real numbers, or a tolerance
+            that is not a number in [0, 1].
+    """
+    n_p = n_parameters(_model(model))
+    P = as_real_array(P, "P", 2)
+    if P.shape[1:] != (n_p,):
+        raise InvalidInputError(
+            f"P must be (T, {n_p}): one parameter set per row, got shape {P.shape}",
+            name="P",
+            expected=f"(T, {n_p})",
+            received=P.shape,
+        )
+    tolerance = as_scalar(tolerance, "tolerance", minimum=0.0, maximum=1.0)
+    nb = model.njoints - 1
+    bodies = check_bodies(P[:, : 10 * nb].reshape(-1, 10), tolerance, explain=False)
+    physical = bodies.physical.reshape(P.shape[0], nb).all(axis=1)
+    return physical & np.all(P[:, 10 * nb :] >= -tolerance, axis=1)
 
 
 def require_physical(

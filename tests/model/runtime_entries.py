@@ -20,7 +20,7 @@ import pcontrol.distribution as dist
 import pcontrol.robots as robots
 from pcontrol.identification import as_run, dynamic_rows, energy_rows, physical_fit
 from pcontrol.identification.excitation import FourierTrajectory
-from pcontrol.model import ClosureKinematics
+from pcontrol.model import ClosureKinematics, physical_steps
 from pcontrol.trajectory import check_time
 
 from runtime_catalogue import Entry
@@ -390,6 +390,9 @@ DYNAMICS_ENTRIES = [
         "physical_consistency:tolerance",
         lambda x: pcontrol.physical_consistency(ROBOT.model, P, tolerance=x),
     ),
+    Entry("physical_steps:model", lambda x: physical_steps(x, P[None])),
+    Entry("physical_steps:P", lambda x: physical_steps(ROBOT.model, x), P.size),
+    Entry("physical_steps:tolerance", lambda x: physical_steps(ROBOT.model, P[None], x)),
     Entry("link_parameters:model", lambda x: pcontrol.link_parameters(x)),
     Entry("link_parameters:p", lambda x: pcontrol.link_parameters(ROBOT.model, x), P.size),
     Entry("parameters_from_links:model", lambda x: pcontrol.parameters_from_links(x, LINKS)),

@@ -143,3 +143,36 @@ def test_link_parameters_of_non_physical_p_convert_or_say_why(seed_robot):
     with pytest.raises(InvalidInputError, match="no finite centre of mass") as info:
         link_parameters(seed_robot.model, p)
     assert info.value.name == "p"
+
+
+def test_physical_steps_are_the_rows_verdicts(seed_robot):
+    """physical_steps(P)[t] == not physical_consistency(P[t]) on every kind of failure, at
+    and around the tolerance; rows are judged independently."""
+    from pcontrol.model.parameters import physical_steps
+
+    model, p = seed_robot.model, seed_robot.parameters
+    nb = model.njoints - 1
+    rows = [p.copy() for _ in range(9)]
+    rows[1][0] = -0.3  # a negative mass
+    rows[2][10 * 2 + 9] = -1.0  # a negative moment: not positive semi-definite
+    rows[3][10 * 1 : 10 * 2] = 0.0
+    rows[3][10 * 1 + 1] = 1e-3  # no mass, a first moment
+    rows[4][10 * 1 : 10 * 2] = 0.0  # an empty body: physical
+    rows[5][10 * nb] = -1e-13  # an armature within the tolerance
+    rows[6][10 * nb + 1] = -1e-9  # one beyond it
+    rows[7][10 * (nb - 1) + 4 : 10 * nb] = [1.0, 0.0, 1.0, 0.0, 0.0, 3.0]  # triangle
+    rows[8][-1] = 0.0
+    P = np.array(rows)
+    want = np.array([not physical_consistency(model, row) for row in P])
+    assert want.tolist() == [True, False, False, False, True, True, False, False, True]
+    np.testing.assert_array_equal(physical_steps(model, P), want)
+    np.testing.assert_array_equal(physical_steps(model, P[::-1]), want[::-1])
+    loose = physical_steps(model, P, tolerance=1e-6)
+    assert loose[6]
+    np.testing.assert_array_equal(loose, [not physical_consistency(model, r, 1e-6) for r in P])
+    assert physical_steps(model, P[:0]).shape == (0,)
+    with pytest.raises(InvalidInputError, match=r"P must be \(T, ") as info:
+        physical_steps(model, P[:, :-1])
+    assert info.value.name == "P"
+    with pytest.raises(InvalidInputError):
+        physical_steps(model, P[0])  # one row is (1, n_p)

@@ -154,6 +154,8 @@ ACCEPTED: dict[tuple[str, str], str] = {
     ("parameter_scales:floor", "zero"): "0: every parameter's own magnitude",
     ("physical_consistency:p", "huge-vector"): "a check: such bodies are reported non-physical",
     ("physical_consistency:tolerance", "zero"): "0: no rounding allowed",
+    ("physical_steps:tolerance", "zero"): "0: no rounding allowed",
+    ("physical_steps:P", "matrix"): "(n_p, n_p): n_p parameter sets, one per row",
     ("link_parameters:p", "None"): "None: the model's own parameters",
     ("link_parameters:p", "huge-vector"): "a conversion (checked finite): " + LINEAR,
     ("parameters_from_links:armature", "None"): "None: the model's armature",
