@@ -49,6 +49,7 @@ from ..distribution.problem import _check_rank
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..kernels import compiled as kc_compiled
 from ..kernels import control as kc
+from ..kernels.structured import arrow_buffers, arrow_structure
 from ..model import Conditioning, SingularityThresholds
 from ..model.fused import FusedKinematics
 from ..model.state import reduced_inertia
@@ -194,10 +195,13 @@ class FusedStep:
                 f((k, k)),  # A_d
                 f(k),  # sv_d
                 f((k, k)),  # svd_work_d
+                *self._dependent_structure(),
                 self.cond,
                 f((k, k)),  # AAT
                 self.La,
                 f((k, r)),  # D
+                f(2 * r + k),  # proj
+                np.zeros(n, dtype=np.int64),  # row_cols
                 self.Ah,
                 f((m, n_p)),  # Y_bar
                 self.u,
@@ -262,6 +266,21 @@ class FusedStep:
         self._closure_warn = float(controller.closure.warn)
         self._velocity_warn = float(controller.closure.velocity_warn)
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
+
+    def _dependent_structure(self) -> tuple:
+        """A_d's block structure for the record (d_structured ... d_iw), from A's pattern."""
+        robot, kin = self.robot, self.kin
+        k = robot.k
+        frames = kin.rows[:, :2]
+        pattern = (kin.mask[frames[:, 0]] + kin.mask[frames[:, 1]]) > 0.0
+        idx_d = np.asarray(robot.idx_d, dtype=np.int64)
+        found = arrow_structure(pattern[:, idx_d])
+        dw, iw = arrow_buffers(k)
+        if found is None:
+            empty = np.zeros(0, dtype=np.int64)
+            return False, empty, empty, np.zeros((1, 2), dtype=np.int64), -1, dw, iw
+        border = int(idx_d[found.border]) if found.border >= 0 else -1
+        return True, found.rows, idx_d[found.cols], found.starts, border, dw, iw
 
     # ------------------------------------------------------------------ the step
     def step(self, t: float, q: Any, v: Any, force: Any, x: np.ndarray | None = None) -> Any:

@@ -27,7 +27,8 @@ terms enter with 2 - 1 = 1. With w = v (computed torque) one call, Y(q, v, a).
 The record and its codes are in :mod:`pcontrol.kernels.step`, the force law's parts in
 :mod:`pcontrol.kernels.force`.
 
-Imports: numpy, :mod:`pcontrol.kernels` (linalg, kinematics, distribution, force, step).
+Imports: numpy, :mod:`pcontrol.kernels` (linalg, structured, kinematics, distribution, force,
+step).
 """
 
 from __future__ import annotations
@@ -73,6 +74,7 @@ from .step import (
     write_outputs,
     write_torques,
 )
+from .structured import structured_condition
 
 __all__ = [  # the step's kernels, and (from .step) its record and codes
     "ADAPTIVE",
@@ -245,10 +247,18 @@ def prepare(
         flags |= RANK_J_A
     st.cond[1] = cond_a
     if st.conditioning:
-        for i in range(k):
-            for j in range(k):
-                st.A_d[i, j] = kin.A[i, kin.idx_d[j]]
-        st.cond[0] = condition_number(st.A_d, st.svd_work_d, st.sv_d)
+        cond_d = -1.0
+        if st.d_structured:  # exact, O(k): pcontrol.kernels.structured
+            cond_d = structured_condition(
+                kin.A, st.d_rows, st.d_cols, st.d_starts, st.d_border, st.d_dw, st.d_iw
+            )
+        if cond_d < 0.0:  # dense (or LAPACK failed on the structured one)
+            A_d = st.A_d
+            for i in range(k):
+                for j in range(k):
+                    A_d[i, j] = kin.A[i, kin.idx_d[j]]
+            cond_d = condition_number(A_d, st.svd_work_d, st.sv_d)
+        st.cond[0] = cond_d
     # the force filter
     n_p = x.shape[0] - k
     e_f = x[n_p:]

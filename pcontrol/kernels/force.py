@@ -22,68 +22,137 @@ __all__ = ["commandable", "force_map", "force_term"]
 
 @jit
 def force_map(st) -> None:
-    """Cholesky of A A^T (kept in AAT) and La = (A A^T)^-1 A S (k, n_a)."""
-    A, AAT, La, idx_a = st.kin.A, st.AAT, st.La, st.idx_a
+    """Cholesky of A A^T (kept in AAT) and La = (A A^T)^-1 A S (k, n_a).
+
+    A's rows are sparse (a closure row has the columns of its two frames' chains alone):
+    A A^T sums over each row's nonzero columns (the same sums: the skipped terms are
+    exact zeros), and the two triangular solves take all n_a right-hand sides at once,
+    along contiguous rows.
+    """
+    A, AAT, La, idx_a, cols = st.kin.A, st.AAT, st.La, st.idx_a, st.row_cols
     k, n = A.shape
+    n_a = idx_a.shape[0]
     for i in range(k):
+        count = 0
+        for c in range(n):
+            if A[i, c] != 0.0:
+                cols[count] = c
+                count += 1
         for j in range(i + 1):
             s = 0.0
-            for c in range(n):
+            for t in range(count):
+                c = cols[t]
                 s += A[i, c] * A[j, c]
             AAT[i, j] = s
             AAT[j, i] = s
     cholesky(AAT)
-    col = np.empty(k)
-    for a in range(idx_a.shape[0]):
-        for i in range(k):
-            col[i] = A[i, idx_a[a]]
-        cholesky_solve(AAT, col)
-        for i in range(k):
-            La[i, a] = col[i]
+    # L L^T La = A S: forward, then backward substitution, row by row
+    for i in range(k):
+        for a in range(n_a):
+            La[i, a] = A[i, idx_a[a]]
+        for c in range(i):
+            f = AAT[i, c]
+            if f != 0.0:
+                for a in range(n_a):
+                    La[i, a] -= f * La[c, a]
+        inv = 1.0 / AAT[i, i]
+        for a in range(n_a):
+            La[i, a] *= inv
+    for i in range(k - 1, -1, -1):
+        for c in range(i + 1, k):
+            f = AAT[c, i]
+            if f != 0.0:
+                for a in range(n_a):
+                    La[i, a] -= f * La[c, a]
+        inv = 1.0 / AAT[i, i]
+        for a in range(n_a):
+            La[i, a] *= inv
 
 
 @jit
 def commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> None:
-    """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a)."""
+    """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a).
+
+    ``D`` (k, r) is left holding the QR of L_a N_a (R and the reflectors).
+    """
     La, D, N = st.La, st.D, st.N
     k = La.shape[0]
     n_a, r = N.shape
-    e_f_dot, lam_err = st.e_f_dot, st.lam_err
+    e_f_dot, lam_err, A_f = st.e_f_dot, st.lam_err, st.A_f
     for i in range(k):
         s = 0.0
         for j in range(k):
-            s += st.A_f[i, j] * e_f[j]
+            s += A_f[i, j] * e_f[j]
         e_f_dot[i] = s
         lam_err[i] = force[i] - lam_d[i]
     if r == 0:
         return
-    # D = (A A^T)^-1 A S N_a, orthonormalised (Gram-Schmidt, twice)
+    # D = (A A^T)^-1 A S N_a (k, r), then its Householder QR in place (as np.linalg.qr,
+    # the reference: dgeqr2's reflectors), each reflector applied to the trailing
+    # columns along contiguous rows; B B^T x = Q_1 Q_1^T x by the reflectors
+    proj = st.proj
+    taus, w, y = proj[:r], proj[r : 2 * r], proj[2 * r :]
+    for i in range(k):
+        for j in range(r):
+            D[i, j] = 0.0
+        for a in range(n_a):
+            f = La[i, a]
+            if f != 0.0:
+                for j in range(r):
+                    D[i, j] += f * N[a, j]
     for j in range(r):
-        for i in range(k):
-            s = 0.0
-            for a in range(n_a):
-                s += La[i, a] * N[a, j]
-            D[i, j] = s
-    for j in range(r):
-        for _ in range(2):
-            for c in range(j):
-                s = 0.0
-                for i in range(k):
-                    s += D[i, c] * D[i, j]
-                for i in range(k):
-                    D[i, j] -= s * D[i, c]
-        s = 0.0
-        for i in range(k):
-            s += D[i, j] * D[i, j]
-        s = 1.0 / math.sqrt(s)
-        for i in range(k):
-            D[i, j] *= s
-    for j in range(r):
-        s = 0.0
-        for i in range(k):
-            s += D[i, j] * lam_err[i]
-        for i in range(k):
-            e_f_dot[i] += s * D[i, j]
+        alpha = D[j, j]
+        xnorm2 = 0.0
+        for i in range(j + 1, k):
+            xnorm2 += D[i, j] * D[i, j]
+        if xnorm2 == 0.0:
+            taus[j] = 0.0
+            continue
+        beta = -math.copysign(math.sqrt(alpha * alpha + xnorm2), alpha)
+        tau = (beta - alpha) / beta
+        scale = 1.0 / (alpha - beta)
+        for i in range(j + 1, k):
+            D[i, j] *= scale
+        D[j, j] = beta
+        taus[j] = tau
+        for c in range(j + 1, r):
+            w[c] = D[j, c]
+        for i in range(j + 1, k):
+            f = D[i, j]
+            for c in range(j + 1, r):
+                w[c] += f * D[i, c]
+        for c in range(j + 1, r):
+            w[c] *= tau
+            D[j, c] -= w[c]
+        for i in range(j + 1, k):
+            f = D[i, j]
+            for c in range(j + 1, r):
+                D[i, c] -= f * w[c]
+    for i in range(k):
+        y[i] = lam_err[i]
+    for j in range(r):  # y = Q^T (lambda - lambda_d) = H_r ... H_1 y
+        _reflect(D, taus[j], j, y)
+    for i in range(r, k):
+        y[i] = 0.0
+    for j in range(r - 1, -1, -1):  # y = Q [y_1; 0] = H_1 ... H_r y
+        _reflect(D, taus[j], j, y)
+    for i in range(k):
+        e_f_dot[i] += y[i]
+
+
+@jit(inline=True)
+def _reflect(D: np.ndarray, tau: float, j: int, y: np.ndarray) -> None:
+    """y = H_j y, H_j = I - tau v v^T, v = [0, 1, D[j+1:, j]] (internal)."""
+    if tau == 0.0:
+        return
+    k = y.shape[0]
+    s = y[j]
+    for i in range(j + 1, k):
+        s += D[i, j] * y[i]
+    s *= tau
+    y[j] -= s
+    for i in range(j + 1, k):
+        y[i] -= s * D[i, j]
 
 
 @jit

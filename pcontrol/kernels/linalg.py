@@ -134,7 +134,10 @@ def lu_solve_matrix(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
 def cholesky(a: np.ndarray) -> bool:
     """Factor a symmetric positive definite ``a`` (n, n) in place: A = L L^T.
 
-    Its lower triangle becomes L (the strict upper triangle is left as it was).
+    Its lower triangle becomes L (the strict upper triangle is left as it was). Right
+    looking: column j of L, then the trailing lower triangle updated by it along rows
+    (each entry sees the same subtractions in the same order as in the inner-product
+    form, without its chain of dependent additions).
 
     Returns:
         False when a pivot is not positive (not positive definite to rounding).
@@ -142,17 +145,17 @@ def cholesky(a: np.ndarray) -> bool:
     n = a.shape[0]
     for j in range(n):
         s = a[j, j]
-        for c in range(j):
-            s -= a[j, c] * a[j, c]
         if not s > 0.0:
             return False
         d = math.sqrt(s)
         a[j, j] = d
         for i in range(j + 1, n):
-            s = a[i, j]
-            for c in range(j):
-                s -= a[i, c] * a[j, c]
-            a[i, j] = s / d
+            a[i, j] = a[i, j] / d
+        for i in range(j + 1, n):
+            f = a[i, j]
+            if f != 0.0:
+                for c in range(j + 1, i + 1):
+                    a[i, c] -= f * a[c, j]
     return True
 
 

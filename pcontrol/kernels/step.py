@@ -120,10 +120,21 @@ STEP_FIELDS = (
     "A_d",
     "sv_d",
     "svd_work_d",
+    # A_d's block structure (pcontrol.kernels.structured), when it has one: its rows, its
+    # columns as columns of A, the blocks' starts, the border column of A (-1: none)
+    "d_structured",
+    "d_rows",
+    "d_cols",
+    "d_starts",
+    "d_border",
+    "d_dw",
+    "d_iw",
     "cond",  # (5,) cond(A_d), cond(J_a), max |H(q)|, max |A v|, max |v|
     "AAT",
     "La",  # (AA^T)^-1 A_a (k, n_a)
-    "D",  # basis of the commandable forces (k, r)
+    "D",  # the commandable forces L_a N_a (k, r), then their QR
+    "proj",  # scratch (2 r + k,)
+    "row_cols",  # scratch (n,): the nonzero columns of a row of A
     "Ah",  # (k,)
     "Y_bar",
     "u",

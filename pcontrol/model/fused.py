@@ -88,6 +88,8 @@ class FusedKinematics:
             valid after the kernels ran.
         p, R, Jf, dJf: The closure frames' positions (F, 3), rotations (F, 3, 3), LWA
             Jacobians (F, 6, n) and their time derivatives.
+        mask, rows: The columns each closure frame's Jacobian has (F, n) 1.0 / 0.0 and
+            the frames of each row of A (k, 3): A's structural pattern.
     """
 
     def __init__(self, robot: Robot, data: pin.Data) -> None:
@@ -105,6 +107,7 @@ class FusedKinematics:
                 if s > 0:
                     mask[i, model.idx_vs[s] : model.idx_vs[s] + model.nvs[s]] = 1.0
         self.data = data
+        self.mask, self.rows = mask, rows  # A's structure: row i has mask[rows[i, :2]]
         self.oMi = placements_view(data)
         self.residual = np.zeros(k)
         self.A = np.zeros((k, n))

@@ -89,6 +89,26 @@ def test_adaptive_step_equals_the_reference(robot, rng):
     both(make, steps_for(robot, rng))
 
 
+@pytest.mark.parametrize("legs", [3, 16])
+def test_planar_family_step_equals_the_reference(legs, rng):
+    """The generated planar mechanisms: A_d is block diagonal with a dense border column
+    there (the structured condition number, pcontrol.kernels.structured), up to k = 30."""
+    from pcontrol.robots import planar_legs
+
+    robot = big(planar_legs(legs))
+    traj = robot.reference_trajectory()
+    wrong = perturb_parameters(robot.model, relative_error=0.1)
+
+    def make(**kw):
+        return AdaptiveHybridController(robot, traj, wrong, **kw)
+
+    structured, *_, border, _, _ = make()._make_fused()._dependent_structure()
+    assert structured  # with a border column (phi1, in every loop)
+    assert border == robot.idx_d[0]
+    outs = both(make, steps_for(robot, rng, count=2))
+    assert all(out.conditioning is not None for out in outs)
+
+
 def test_computed_torque_step_equals_the_reference(robot, rng):
     """One regressor call on tangent velocities, two on others (noise): both exact."""
     robot = big(robot)
