@@ -120,6 +120,11 @@ class FusedStep:
         lower, upper = robot.torque_lower, robot.torque_upper
         rho = cfg.force_law.rho
         plain = cfg.W is None and rho == 0.0
+        # the passive velocities, sparsest columns of A first (the commandable forces)
+        passive = np.setdiff1d(np.arange(n), np.asarray(robot.idx_a))
+        nonzero = self._pattern().sum(axis=0)[passive]
+        idx_ps = np.ascontiguousarray(passive[np.argsort(nonzero, kind="stable")], dtype=np.int64)
+        n_ps = idx_ps.size
         rows, cols = np.triu_indices(n_a)
         order = np.lexsort((rows, cols))
         f = np.zeros
@@ -199,8 +204,14 @@ class FusedStep:
                 self.cond,
                 f((k, k)),  # AAT
                 self.La,
-                f((k, r)),  # D
-                f(2 * r + k),  # proj
+                idx_ps,
+                f((k, n_ps)),  # A_ps
+                f(n_ps),  # p_taus
+                np.zeros(n_ps, dtype=np.int64),  # p_piv
+                np.zeros(k, dtype=np.int64),  # p_used
+                np.zeros((n_ps, k), dtype=np.int64),  # p_sup
+                np.zeros(n_ps, dtype=np.int64),  # p_count
+                f(k),  # proj
                 np.zeros(n, dtype=np.int64),  # row_cols
                 self.Ah,
                 f((m, n_p)),  # Y_bar
@@ -267,12 +278,17 @@ class FusedStep:
         self._velocity_warn = float(controller.closure.velocity_warn)
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
 
+    def _pattern(self) -> np.ndarray:
+        """A's structural pattern (k, n) bool: each row has the columns of its two frames."""
+        kin = self.kin
+        frames = kin.rows[:, :2]
+        return (kin.mask[frames[:, 0]] + kin.mask[frames[:, 1]]) > 0.0
+
     def _dependent_structure(self) -> tuple:
         """A_d's block structure for the record (d_structured ... d_iw), from A's pattern."""
-        robot, kin = self.robot, self.kin
+        robot = self.robot
         k = robot.k
-        frames = kin.rows[:, :2]
-        pattern = (kin.mask[frames[:, 0]] + kin.mask[frames[:, 1]]) > 0.0
+        pattern = self._pattern()
         idx_d = np.asarray(robot.idx_d, dtype=np.int64)
         found = arrow_structure(pattern[:, idx_d])
         dw, iw = arrow_buffers(k)

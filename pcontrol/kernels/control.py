@@ -263,7 +263,7 @@ def prepare(
     n_p = x.shape[0] - k
     e_f = x[n_p:]
     has_force = force.shape[0] == k
-    if has_force or st.rho > 0.0:
+    if st.rho > 0.0:  # (A A^T)^-1 A S, for the force term
         force_map(st)
     if has_force:
         commandable(st, force, lam_d, e_f)

@@ -71,13 +71,19 @@ def force_map(st) -> None:
 
 @jit
 def commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> None:
-    """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a).
+    r"""e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a).
 
-    ``D`` (k, r) is left holding the QR of L_a N_a (R and the reflectors).
+    The span, without L_a: :math:`\mu = L_aN_a\gamma` is the :math:`\mu` with
+    :math:`A^T\mu = SN_a\gamma` (:math:`SN_a\gamma \in \mathrm{null}(J^T) =
+    \mathrm{range}(A^T)`), so that span(L_a N_a) = null(A_p^T), A_p the passive columns
+    of A (k, n - n_a), of full column rank (both have dimension r). :math:`BB^T = I -
+    Q_pQ_p^T` from a Householder QR of A_p that follows its sparsity: each column's
+    reflector acts on its nonzero rows not yet pivots (the columns in the order of
+    ``idx_ps``, sparsest first), so that a closure row's few columns cost that few.
     """
-    La, D, N = st.La, st.D, st.N
-    k = La.shape[0]
-    n_a, r = N.shape
+    A, A_ps, idx_ps = st.kin.A, st.A_ps, st.idx_ps
+    k = A.shape[0]
+    n_ps = idx_ps.shape[0]
     e_f_dot, lam_err, A_f = st.e_f_dot, st.lam_err, st.A_f
     for i in range(k):
         s = 0.0
@@ -85,74 +91,81 @@ def commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> No
             s += A_f[i, j] * e_f[j]
         e_f_dot[i] = s
         lam_err[i] = force[i] - lam_d[i]
-    if r == 0:
+    if st.N.shape[1] == 0:
         return
-    # D = (A A^T)^-1 A S N_a (k, r), then its Householder QR in place (as np.linalg.qr,
-    # the reference: dgeqr2's reflectors), each reflector applied to the trailing
-    # columns along contiguous rows; B B^T x = Q_1 Q_1^T x by the reflectors
-    proj = st.proj
-    taus, w, y = proj[:r], proj[r : 2 * r], proj[2 * r :]
+    taus, piv, used, sup, count, y = st.p_taus, st.p_piv, st.p_used, st.p_sup, st.p_count, st.proj
     for i in range(k):
-        for j in range(r):
-            D[i, j] = 0.0
-        for a in range(n_a):
-            f = La[i, a]
-            if f != 0.0:
-                for j in range(r):
-                    D[i, j] += f * N[a, j]
-    for j in range(r):
-        alpha = D[j, j]
+        used[i] = 0
+        for j in range(n_ps):
+            A_ps[i, j] = A[i, idx_ps[j]]
+    for j in range(n_ps):
+        m = 0
+        for i in range(k):
+            if used[i] == 0 and A_ps[i, j] != 0.0:
+                sup[j, m] = i
+                m += 1
+        count[j] = m
+        taus[j] = 0.0
+        piv[j] = -1
+        if m == 0:
+            continue
+        p = sup[j, 0]
+        piv[j] = p
+        used[p] = 1
+        alpha = A_ps[p, j]
         xnorm2 = 0.0
-        for i in range(j + 1, k):
-            xnorm2 += D[i, j] * D[i, j]
+        for t in range(1, m):
+            x = A_ps[sup[j, t], j]
+            xnorm2 += x * x
         if xnorm2 == 0.0:
-            taus[j] = 0.0
             continue
         beta = -math.copysign(math.sqrt(alpha * alpha + xnorm2), alpha)
         tau = (beta - alpha) / beta
         scale = 1.0 / (alpha - beta)
-        for i in range(j + 1, k):
-            D[i, j] *= scale
-        D[j, j] = beta
+        for t in range(1, m):
+            A_ps[sup[j, t], j] *= scale
+        A_ps[p, j] = beta
         taus[j] = tau
-        for c in range(j + 1, r):
-            w[c] = D[j, c]
-        for i in range(j + 1, k):
-            f = D[i, j]
-            for c in range(j + 1, r):
-                w[c] += f * D[i, c]
-        for c in range(j + 1, r):
-            w[c] *= tau
-            D[j, c] -= w[c]
-        for i in range(j + 1, k):
-            f = D[i, j]
-            for c in range(j + 1, r):
-                D[i, c] -= f * w[c]
+        for c in range(j + 1, n_ps):
+            s = A_ps[p, c]
+            for t in range(1, m):
+                i = sup[j, t]
+                s += A_ps[i, j] * A_ps[i, c]
+            if s == 0.0:
+                continue
+            s *= tau
+            A_ps[p, c] -= s
+            for t in range(1, m):
+                i = sup[j, t]
+                A_ps[i, c] -= s * A_ps[i, j]
     for i in range(k):
         y[i] = lam_err[i]
-    for j in range(r):  # y = Q^T (lambda - lambda_d) = H_r ... H_1 y
-        _reflect(D, taus[j], j, y)
-    for i in range(r, k):
-        y[i] = 0.0
-    for j in range(r - 1, -1, -1):  # y = Q [y_1; 0] = H_1 ... H_r y
-        _reflect(D, taus[j], j, y)
+    for j in range(n_ps):  # y = Q_p^T y
+        _reflect(A_ps, taus[j], j, sup, count[j], y)
+    for j in range(n_ps):  # drop range(A_p)
+        if piv[j] >= 0:
+            y[piv[j]] = 0.0
+    for j in range(n_ps - 1, -1, -1):  # y = Q_p y
+        _reflect(A_ps, taus[j], j, sup, count[j], y)
     for i in range(k):
         e_f_dot[i] += y[i]
 
 
 @jit(inline=True)
-def _reflect(D: np.ndarray, tau: float, j: int, y: np.ndarray) -> None:
-    """y = H_j y, H_j = I - tau v v^T, v = [0, 1, D[j+1:, j]] (internal)."""
+def _reflect(V: np.ndarray, tau: float, j: int, sup: np.ndarray, m: int, y: np.ndarray) -> None:
+    """y = H_j y, H_j = I - tau v v^T, v = 1 at row sup[j, 0], V[sup[j, t], j] (internal)."""
     if tau == 0.0:
         return
-    k = y.shape[0]
-    s = y[j]
-    for i in range(j + 1, k):
-        s += D[i, j] * y[i]
+    p = sup[j, 0]
+    s = y[p]
+    for t in range(1, m):
+        i = sup[j, t]
+        s += V[i, j] * y[i]
     s *= tau
-    y[j] -= s
-    for i in range(j + 1, k):
-        y[i] -= s * D[i, j]
+    y[p] -= s
+    for t in range(1, m):
+        i = sup[j, t]
+        y[i] -= s * V[i, j]
 
 
 @jit

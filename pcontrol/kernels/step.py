@@ -132,8 +132,14 @@ STEP_FIELDS = (
     "cond",  # (5,) cond(A_d), cond(J_a), max |H(q)|, max |A v|, max |v|
     "AAT",
     "La",  # (AA^T)^-1 A_a (k, n_a)
-    "D",  # the commandable forces L_a N_a (k, r), then their QR
-    "proj",  # scratch (2 r + k,)
+    "idx_ps",  # the passive velocities (n - n_a,), the sparsest columns of A first
+    "A_ps",  # A's passive columns (k, n - n_a), then their QR (R and the reflectors)
+    "p_taus",  # (n - n_a,) the reflectors' tau
+    "p_piv",  # (n - n_a,) int: their pivot rows (-1: none)
+    "p_used",  # (k,) int: rows taken as pivots
+    "p_sup",  # (n - n_a, k) int: each reflector's rows, its pivot first
+    "p_count",  # (n - n_a,) int: their count
+    "proj",  # scratch (k,)
     "row_cols",  # scratch (n,): the nonzero columns of a row of A
     "Ah",  # (k,)
     "Y_bar",
