@@ -162,6 +162,7 @@ class FusedStep:
                 np.ascontiguousarray(cfg.A_f, dtype=float),
                 np.ascontiguousarray(cfg.K_f, dtype=float),
                 10 * (self.model.njoints - 1),
+                *self._body_rows(),
                 float(cfg.period),
                 np.ascontiguousarray(lower, dtype=float),
                 np.ascontiguousarray(upper, dtype=float),
@@ -277,6 +278,27 @@ class FusedStep:
         self._closure_warn = float(controller.closure.warn)
         self._velocity_warn = float(controller.closure.velocity_warn)
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
+
+    def _body_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each body's supporting velocities (bodies, depth), their counts (bodies,).
+
+        Body b's 10 columns of the joint torque regressor are zero outside these rows.
+        """
+        model = self.model
+        rows = [
+            [
+                v
+                for j in model.supports[b]
+                if j > 0
+                for v in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])
+            ]
+            for b in range(1, model.njoints)
+        ]
+        depth = max((len(r) for r in rows), default=0)
+        table = np.zeros((len(rows), depth), dtype=np.int64)
+        for b, r in enumerate(rows):
+            table[b, : len(r)] = r
+        return table, np.array([len(r) for r in rows], dtype=np.int64)
 
     def _pattern(self) -> np.ndarray:
         """A's structural pattern (k, n) bool: each row has the columns of its two frames."""

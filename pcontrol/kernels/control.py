@@ -366,18 +366,23 @@ def finish(
             Y_bar[j, c] = 0.0
         for i in range(n):
             Y_bar[j, n_body + i] = J[i, j] * acc[i]
+    # a body's 10 columns of Y are nonzero in the rows of the joints that support it
     one_call = st.one_call
-    for i in range(n):
-        for j in range(m):
-            Jij = J[i, j]
-            if Jij == 0.0:
-                continue
-            if one_call:
-                for c in range(n_body):
-                    Y_bar[j, c] += Jij * Y1[i, c]
-            else:
-                for c in range(n_body):
-                    Y_bar[j, c] += Jij * (2.0 * Y1[i, c] - Y2[i, c])
+    body_rows, body_count = st.body_rows, st.body_count
+    for b in range(body_count.shape[0]):
+        c0 = 10 * b
+        for t in range(body_count[b]):
+            i = body_rows[b, t]
+            for j in range(m):
+                Jij = J[i, j]
+                if Jij == 0.0:
+                    continue
+                if one_call:
+                    for c in range(c0, c0 + 10):
+                        Y_bar[j, c] += Jij * Y1[i, c]
+                else:
+                    for c in range(c0, c0 + 10):
+                        Y_bar[j, c] += Jij * (2.0 * Y1[i, c] - Y2[i, c])
     for j in range(m):
         s = 0.0
         for c in range(n_p):

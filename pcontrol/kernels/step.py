@@ -81,6 +81,8 @@ STEP_FIELDS = (
     "A_f",
     "K_f",
     "n_body",  # 10 x bodies: the armature columns follow
+    "body_rows",  # (bodies, depth) int: the velocities of the joints supporting each body
+    "body_count",  # (bodies,) int: their count (the regressor's nonzero rows)
     "period",
     "lower",
     "upper",
