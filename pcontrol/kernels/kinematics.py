@@ -450,6 +450,8 @@ def time_variation(kin, v: np.ndarray) -> None:
         # velocity of the frame's origin, pdot = (Jf v)[:3]
         vx = vy = vz = 0.0
         for c in range(n):
+            if mask[f, c] == 0.0:
+                continue
             vx += Jf[f, 0, c] * v[c]
             vy += Jf[f, 1, c] * v[c]
             vz += Jf[f, 2, c] * v[c]
@@ -475,12 +477,14 @@ def time_variation(kin, v: np.ndarray) -> None:
     # Jdot_d = -A_d^{-1} (Adot J), Jdot_i = 0
     J, J_dot, rhs, idx_d = kin.J, kin.J_dot, kin.rhs, kin.idx_d
     k, m = rhs.shape
-    for i in range(k):
+    for i in range(k):  # over each row's nonzeros (a closure row has few)
         for j in range(m):
-            s = 0.0
-            for c in range(n):
-                s += A_dot[i, c] * J[c, j]
-            rhs[i, j] = s
+            rhs[i, j] = 0.0
+        for c in range(n):
+            a = A_dot[i, c]
+            if a != 0.0:
+                for j in range(m):
+                    rhs[i, j] += a * J[c, j]
     lu_solve_matrix(kin.lu, kin.piv, rhs)
     idx_i = kin.idx_i
     for j in range(m):

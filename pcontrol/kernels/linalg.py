@@ -55,6 +55,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
         0, or 1 + the first step whose pivot is exactly zero (``a`` singular).
     """
     n = a.shape[0]
+    cols = np.empty(n, dtype=np.int64)
     for i in range(n):
         p = i
         big = abs(a[i, i])
@@ -71,11 +72,19 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
                 a[i, c] = a[p, c]
                 a[p, c] = tmp
         inv = 1.0 / a[i, i]
+        # the pivot row's nonzeros right of the diagonal: a sparse row updates few
+        # columns (the skipped updates would subtract exact zeros)
+        count = 0
+        for c in range(i + 1, n):
+            if a[i, c] != 0.0:
+                cols[count] = c
+                count += 1
         for r in range(i + 1, n):
             f = a[r, i] * inv
             a[r, i] = f
             if f != 0.0:
-                for c in range(i + 1, n):
+                for t in range(count):
+                    c = cols[t]
                     a[r, c] -= f * a[i, c]
     return 0
 
