@@ -27,6 +27,7 @@ from ._jit import jit
 
 __all__ = [
     "JACOBI_MAX",
+    "SPARSE_LU",
     "cholesky",
     "cholesky_solve",
     "condition_number",
@@ -41,6 +42,8 @@ EPS = 2.220446049250313e-16
 JACOBI_MAX = 8
 """Largest column count for which :func:`condition_number` uses Jacobi (measured: below
 it Jacobi is faster than a LAPACK call, above it LAPACK's O(n^3) bidiagonalisation wins)."""
+SPARSE_LU = 8
+"""Above this size :func:`lu_factor` updates along each pivot row's nonzeros alone."""
 
 
 @jit
@@ -55,7 +58,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
         0, or 1 + the first step whose pivot is exactly zero (``a`` singular).
     """
     n = a.shape[0]
-    cols = np.empty(n, dtype=np.int64)
+    cols = np.empty(n if n > SPARSE_LU else 0, dtype=np.int64)
     for i in range(n):
         p = i
         big = abs(a[i, i])
@@ -72,6 +75,14 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
                 a[i, c] = a[p, c]
                 a[p, c] = tmp
         inv = 1.0 / a[i, i]
+        if n <= SPARSE_LU:
+            for r in range(i + 1, n):
+                f = a[r, i] * inv
+                a[r, i] = f
+                if f != 0.0:
+                    for c in range(i + 1, n):
+                        a[r, c] -= f * a[i, c]
+            continue
         # the pivot row's nonzeros right of the diagonal: a sparse row updates few
         # columns (the skipped updates would subtract exact zeros)
         count = 0

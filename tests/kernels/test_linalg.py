@@ -107,6 +107,25 @@ def test_lu_and_cholesky_solve(rng, n):
     np.testing.assert_allclose(S @ y, b, atol=1e-12 * np.abs(S).max())
 
 
+def test_lu_of_a_sparse_matrix_is_lapacks(rng):
+    """Above SPARSE_LU the updates run along the pivot rows' nonzeros: a closure-like
+    30 x 30 (a dense column, 2 x 2 blocks) factors as LAPACK's getrf (same pivots)."""
+    import scipy.linalg
+
+    n = 30
+    A = np.zeros((n, n))
+    A[:, 0] = rng.normal(size=n)
+    for i in range(1, n - 1, 2):
+        A[i : i + 2, i : i + 2] = rng.normal(size=(2, 2))
+    A[0, n - 1] = A[n - 1, n - 1] = 1.0
+    assert n > linalg.SPARSE_LU
+    lu, piv = A.copy(), np.empty(n, dtype=np.int64)
+    assert linalg.lu_factor(lu, piv) == 0
+    reference, ref_piv = scipy.linalg.lu_factor(A)
+    np.testing.assert_array_equal(piv, ref_piv)
+    np.testing.assert_allclose(lu, reference, rtol=0, atol=1e-13 * np.abs(reference).max())
+
+
 def test_singular_and_indefinite_matrices_are_reported():
     piv = np.empty(3, dtype=np.int64)
     assert linalg.lu_factor(np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]), piv)
