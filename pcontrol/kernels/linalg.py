@@ -50,6 +50,9 @@ SPARSE_LU = 8
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     """Factor a square ``a`` (n, n) in place as P A = L U (unit L below, U on and above).
 
+    Above :data:`SPARSE_LU` the updates run along each pivot row's nonzeros alone (a
+    closure Jacobian's rows have few; the skipped updates would subtract exact zeros).
+
     Args:
         a: The matrix, overwritten by L and U.
         piv: (n,) int: row i was swapped with row ``piv[i]`` at step i.
@@ -57,8 +60,16 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     Returns:
         0, or 1 + the first step whose pivot is exactly zero (``a`` singular).
     """
+    if a.shape[0] > SPARSE_LU:
+        return _lu_factor(a, piv, np.empty(a.shape[0], dtype=np.int64))
+    return _lu_factor(a, piv, piv[:0])
+
+
+@jit(inline=True)
+def _lu_factor(a: np.ndarray, piv: np.ndarray, cols: np.ndarray) -> int:
+    """:func:`lu_factor`, sparse pivot rows when ``cols`` (n,) is given (internal)."""
     n = a.shape[0]
-    cols = np.empty(n if n > SPARSE_LU else 0, dtype=np.int64)
+    sparse = cols.shape[0] > 0
     for i in range(n):
         p = i
         big = abs(a[i, i])
@@ -75,7 +86,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
                 a[i, c] = a[p, c]
                 a[p, c] = tmp
         inv = 1.0 / a[i, i]
-        if n <= SPARSE_LU:
+        if not sparse:
             for r in range(i + 1, n):
                 f = a[r, i] * inv
                 a[r, i] = f
@@ -83,8 +94,6 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
                     for c in range(i + 1, n):
                         a[r, c] -= f * a[i, c]
             continue
-        # the pivot row's nonzeros right of the diagonal: a sparse row updates few
-        # columns (the skipped updates would subtract exact zeros)
         count = 0
         for c in range(i + 1, n):
             if a[i, c] != 0.0:
