@@ -1,10 +1,11 @@
 r"""LAPACK routines called from compiled kernels, through scipy's ``cython_lapack``.
 
 The addresses of scipy's Cython LAPACK functions (the route numba's own ``np.linalg``
-takes) are bound to symbol names once at import (:func:`numba.extending.
-get_cython_function_address`, ``llvmlite.binding.add_symbol``), so that kernels call them
-as external functions and stay cacheable. Without numba (``PCONTROL_NO_JIT=1``) the same
-addresses are called through :mod:`ctypes`, with the same arguments.
+takes) are bound to symbol names once at import
+(``numba.extending.get_cython_function_address``, ``llvmlite.binding.add_symbol``), so
+that kernels call them as external functions and stay cacheable. Without numba
+(``PCONTROL_NO_JIT=1``) the same addresses are called through ``ctypes``, with the
+same arguments.
 
 Every argument is a pointer (Fortran calling convention): kernels pass ``array.ctypes``
 of int32 (``np.intc``) and float64 buffers, scalars as one-element slices.

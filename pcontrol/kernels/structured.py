@@ -27,8 +27,8 @@ LAPACK's SVD:
    smallest roots of its secular equation (``dlasd4``, as ``dlasd8`` calls it) give the
    extreme singular values, O(k) each.
 
-An unstructured matrix is left to the dense path (:func:`pcontrol.kernels.linalg.
-condition_number`).
+An unstructured matrix is left to the dense path
+(:func:`pcontrol.kernels.linalg.condition_number`).
 
 Imports: numpy, :mod:`pcontrol.kernels` (_jit, lapack).
 """
@@ -43,6 +43,7 @@ from ._jit import jit
 from .lapack import dlasd4, dlasd7, dlasv2
 
 __all__ = [
+    "MAX_BLOCK",
     "ArrowStructure",
     "arrow_buffers",
     "arrow_structure",
