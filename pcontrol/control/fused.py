@@ -49,6 +49,7 @@ from ..distribution.problem import _check_rank
 from ..errors import InvalidInputError, SingularConfigurationError
 from ..kernels import compiled as kc_compiled
 from ..kernels import control as kc
+from ..kernels.structured import arrow_buffers, arrow_structure
 from ..model import Conditioning, SingularityThresholds
 from ..model.fused import FusedKinematics
 from ..model.state import reduced_inertia
@@ -119,6 +120,11 @@ class FusedStep:
         lower, upper = robot.torque_lower, robot.torque_upper
         rho = cfg.force_law.rho
         plain = cfg.W is None and rho == 0.0
+        # the passive velocities, sparsest columns of A first (the commandable forces)
+        passive = np.setdiff1d(np.arange(n), np.asarray(robot.idx_a))
+        nonzero = self._pattern().sum(axis=0)[passive]
+        idx_ps = np.ascontiguousarray(passive[np.argsort(nonzero, kind="stable")], dtype=np.int64)
+        n_ps = idx_ps.size
         rows, cols = np.triu_indices(n_a)
         order = np.lexsort((rows, cols))
         f = np.zeros
@@ -156,6 +162,7 @@ class FusedStep:
                 np.ascontiguousarray(cfg.A_f, dtype=float),
                 np.ascontiguousarray(cfg.K_f, dtype=float),
                 10 * (self.model.njoints - 1),
+                *self._body_rows(),
                 float(cfg.period),
                 np.ascontiguousarray(lower, dtype=float),
                 np.ascontiguousarray(upper, dtype=float),
@@ -194,10 +201,19 @@ class FusedStep:
                 f((k, k)),  # A_d
                 f(k),  # sv_d
                 f((k, k)),  # svd_work_d
+                *self._dependent_structure(),
                 self.cond,
                 f((k, k)),  # AAT
                 self.La,
-                f((k, r)),  # D
+                idx_ps,
+                f((k, n_ps)),  # A_ps
+                f(n_ps),  # p_taus
+                np.zeros(n_ps, dtype=np.int64),  # p_piv
+                np.zeros(k, dtype=np.int64),  # p_used
+                np.zeros((n_ps, k), dtype=np.int64),  # p_sup
+                np.zeros(n_ps, dtype=np.int64),  # p_count
+                f(k),  # proj
+                np.zeros(n, dtype=np.int64),  # row_cols
                 self.Ah,
                 f((m, n_p)),  # Y_bar
                 self.u,
@@ -262,6 +278,47 @@ class FusedStep:
         self._closure_warn = float(controller.closure.warn)
         self._velocity_warn = float(controller.closure.velocity_warn)
         self._strict = SingularityThresholds(warn=thresholds.warn, error=thresholds.warn)
+
+    def _body_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each body's supporting velocities (bodies, depth), their counts (bodies,).
+
+        Body b's 10 columns of the joint torque regressor are zero outside these rows.
+        """
+        model = self.model
+        rows = [
+            [
+                v
+                for j in model.supports[b]
+                if j > 0
+                for v in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])
+            ]
+            for b in range(1, model.njoints)
+        ]
+        depth = max((len(r) for r in rows), default=0)
+        table = np.zeros((len(rows), depth), dtype=np.int64)
+        for b, r in enumerate(rows):
+            table[b, : len(r)] = r
+        return table, np.array([len(r) for r in rows], dtype=np.int64)
+
+    def _pattern(self) -> np.ndarray:
+        """A's structural pattern (k, n) bool: each row has the columns of its two frames."""
+        kin = self.kin
+        frames = kin.rows[:, :2]
+        return (kin.mask[frames[:, 0]] + kin.mask[frames[:, 1]]) > 0.0
+
+    def _dependent_structure(self) -> tuple:
+        """A_d's block structure for the record (d_structured ... d_iw), from A's pattern."""
+        robot = self.robot
+        k = robot.k
+        pattern = self._pattern()
+        idx_d = np.asarray(robot.idx_d, dtype=np.int64)
+        found = arrow_structure(pattern[:, idx_d])
+        dw, iw = arrow_buffers(k)
+        if found is None:
+            empty = np.zeros(0, dtype=np.int64)
+            return False, empty, empty, np.zeros((1, 2), dtype=np.int64), -1, dw, iw
+        border = int(idx_d[found.border]) if found.border >= 0 else -1
+        return True, found.rows, idx_d[found.cols], found.starts, border, dw, iw
 
     # ------------------------------------------------------------------ the step
     def step(self, t: float, q: Any, v: Any, force: Any, x: np.ndarray | None = None) -> Any:

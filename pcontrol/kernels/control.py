@@ -27,7 +27,8 @@ terms enter with 2 - 1 = 1. With w = v (computed torque) one call, Y(q, v, a).
 The record and its codes are in :mod:`pcontrol.kernels.step`, the force law's parts in
 :mod:`pcontrol.kernels.force`.
 
-Imports: numpy, :mod:`pcontrol.kernels` (linalg, kinematics, distribution, force, step).
+Imports: numpy, :mod:`pcontrol.kernels` (linalg, structured, kinematics, distribution, force,
+step).
 """
 
 from __future__ import annotations
@@ -73,6 +74,7 @@ from .step import (
     write_outputs,
     write_torques,
 )
+from .structured import structured_condition
 
 __all__ = [  # the step's kernels, and (from .step) its record and codes
     "ADAPTIVE",
@@ -245,15 +247,23 @@ def prepare(
         flags |= RANK_J_A
     st.cond[1] = cond_a
     if st.conditioning:
-        for i in range(k):
-            for j in range(k):
-                st.A_d[i, j] = kin.A[i, kin.idx_d[j]]
-        st.cond[0] = condition_number(st.A_d, st.svd_work_d, st.sv_d)
+        cond_d = -1.0
+        if st.d_structured:  # exact, O(k): pcontrol.kernels.structured
+            cond_d = structured_condition(
+                kin.A, st.d_rows, st.d_cols, st.d_starts, st.d_border, st.d_dw, st.d_iw
+            )
+        if cond_d < 0.0:  # dense (or LAPACK failed on the structured one)
+            A_d = st.A_d
+            for i in range(k):
+                for j in range(k):
+                    A_d[i, j] = kin.A[i, kin.idx_d[j]]
+            cond_d = condition_number(A_d, st.svd_work_d, st.sv_d)
+        st.cond[0] = cond_d
     # the force filter
     n_p = x.shape[0] - k
     e_f = x[n_p:]
     has_force = force.shape[0] == k
-    if has_force or st.rho > 0.0:
+    if st.rho > 0.0:  # (A A^T)^-1 A S, for the force term
         force_map(st)
     if has_force:
         commandable(st, force, lam_d, e_f)
@@ -356,18 +366,23 @@ def finish(
             Y_bar[j, c] = 0.0
         for i in range(n):
             Y_bar[j, n_body + i] = J[i, j] * acc[i]
+    # a body's 10 columns of Y are nonzero in the rows of the joints that support it
     one_call = st.one_call
-    for i in range(n):
-        for j in range(m):
-            Jij = J[i, j]
-            if Jij == 0.0:
-                continue
-            if one_call:
-                for c in range(n_body):
-                    Y_bar[j, c] += Jij * Y1[i, c]
-            else:
-                for c in range(n_body):
-                    Y_bar[j, c] += Jij * (2.0 * Y1[i, c] - Y2[i, c])
+    body_rows, body_count = st.body_rows, st.body_count
+    for b in range(body_count.shape[0]):
+        c0 = 10 * b
+        for t in range(body_count[b]):
+            i = body_rows[b, t]
+            for j in range(m):
+                Jij = J[i, j]
+                if Jij == 0.0:
+                    continue
+                if one_call:
+                    for c in range(c0, c0 + 10):
+                        Y_bar[j, c] += Jij * Y1[i, c]
+                else:
+                    for c in range(c0, c0 + 10):
+                        Y_bar[j, c] += Jij * (2.0 * Y1[i, c] - Y2[i, c])
     for j in range(m):
         s = 0.0
         for c in range(n_p):

@@ -22,68 +22,150 @@ __all__ = ["commandable", "force_map", "force_term"]
 
 @jit
 def force_map(st) -> None:
-    """Cholesky of A A^T (kept in AAT) and La = (A A^T)^-1 A S (k, n_a)."""
-    A, AAT, La, idx_a = st.kin.A, st.AAT, st.La, st.idx_a
+    """Cholesky of A A^T (kept in AAT) and La = (A A^T)^-1 A S (k, n_a).
+
+    A's rows are sparse (a closure row has the columns of its two frames' chains alone):
+    A A^T sums over each row's nonzero columns (the same sums: the skipped terms are
+    exact zeros), and the two triangular solves take all n_a right-hand sides at once,
+    along contiguous rows.
+    """
+    A, AAT, La, idx_a, cols = st.kin.A, st.AAT, st.La, st.idx_a, st.row_cols
     k, n = A.shape
+    n_a = idx_a.shape[0]
     for i in range(k):
+        count = 0
+        for c in range(n):
+            if A[i, c] != 0.0:
+                cols[count] = c
+                count += 1
         for j in range(i + 1):
             s = 0.0
-            for c in range(n):
+            for t in range(count):
+                c = cols[t]
                 s += A[i, c] * A[j, c]
             AAT[i, j] = s
             AAT[j, i] = s
     cholesky(AAT)
-    col = np.empty(k)
-    for a in range(idx_a.shape[0]):
-        for i in range(k):
-            col[i] = A[i, idx_a[a]]
-        cholesky_solve(AAT, col)
-        for i in range(k):
-            La[i, a] = col[i]
+    # L L^T La = A S: forward, then backward substitution, row by row
+    for i in range(k):
+        for a in range(n_a):
+            La[i, a] = A[i, idx_a[a]]
+        for c in range(i):
+            f = AAT[i, c]
+            if f != 0.0:
+                for a in range(n_a):
+                    La[i, a] -= f * La[c, a]
+        inv = 1.0 / AAT[i, i]
+        for a in range(n_a):
+            La[i, a] *= inv
+    for i in range(k - 1, -1, -1):
+        for c in range(i + 1, k):
+            f = AAT[c, i]
+            if f != 0.0:
+                for a in range(n_a):
+                    La[i, a] -= f * La[c, a]
+        inv = 1.0 / AAT[i, i]
+        for a in range(n_a):
+            La[i, a] *= inv
 
 
 @jit
 def commandable(st, force: np.ndarray, lam_d: np.ndarray, e_f: np.ndarray) -> None:
-    """e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a)."""
-    La, D, N = st.La, st.D, st.N
-    k = La.shape[0]
-    n_a, r = N.shape
-    e_f_dot, lam_err = st.e_f_dot, st.lam_err
+    r"""e_f_dot = A_f e_f + B B^T (lambda - lambda_d), B orthonormal, span(B) = span(L_a N_a).
+
+    The span, without L_a: :math:`\mu = L_aN_a\gamma` is the :math:`\mu` with
+    :math:`A^T\mu = SN_a\gamma` (:math:`SN_a\gamma \in \mathrm{null}(J^T) =
+    \mathrm{range}(A^T)`), so that span(L_a N_a) = null(A_p^T), A_p the passive columns
+    of A (k, n - n_a), of full column rank (both have dimension r). :math:`BB^T = I -
+    Q_pQ_p^T` from a Householder QR of A_p that follows its sparsity: each column's
+    reflector acts on its nonzero rows not yet pivots (the columns in the order of
+    ``idx_ps``, sparsest first), so that a closure row's few columns cost that few.
+    """
+    A, A_ps, idx_ps = st.kin.A, st.A_ps, st.idx_ps
+    k = A.shape[0]
+    n_ps = idx_ps.shape[0]
+    e_f_dot, lam_err, A_f = st.e_f_dot, st.lam_err, st.A_f
     for i in range(k):
         s = 0.0
         for j in range(k):
-            s += st.A_f[i, j] * e_f[j]
+            s += A_f[i, j] * e_f[j]
         e_f_dot[i] = s
         lam_err[i] = force[i] - lam_d[i]
-    if r == 0:
+    if st.N.shape[1] == 0:
         return
-    # D = (A A^T)^-1 A S N_a, orthonormalised (Gram-Schmidt, twice)
-    for j in range(r):
+    taus, piv, used, sup, count, y = st.p_taus, st.p_piv, st.p_used, st.p_sup, st.p_count, st.proj
+    for i in range(k):
+        used[i] = 0
+        for j in range(n_ps):
+            A_ps[i, j] = A[i, idx_ps[j]]
+    for j in range(n_ps):
+        m = 0
         for i in range(k):
-            s = 0.0
-            for a in range(n_a):
-                s += La[i, a] * N[a, j]
-            D[i, j] = s
-    for j in range(r):
-        for _ in range(2):
-            for c in range(j):
-                s = 0.0
-                for i in range(k):
-                    s += D[i, c] * D[i, j]
-                for i in range(k):
-                    D[i, j] -= s * D[i, c]
-        s = 0.0
-        for i in range(k):
-            s += D[i, j] * D[i, j]
-        s = 1.0 / math.sqrt(s)
-        for i in range(k):
-            D[i, j] *= s
-    for j in range(r):
-        s = 0.0
-        for i in range(k):
-            s += D[i, j] * lam_err[i]
-        for i in range(k):
-            e_f_dot[i] += s * D[i, j]
+            if used[i] == 0 and A_ps[i, j] != 0.0:
+                sup[j, m] = i
+                m += 1
+        count[j] = m
+        taus[j] = 0.0
+        piv[j] = -1
+        if m == 0:
+            continue
+        p = sup[j, 0]
+        piv[j] = p
+        used[p] = 1
+        alpha = A_ps[p, j]
+        xnorm2 = 0.0
+        for t in range(1, m):
+            x = A_ps[sup[j, t], j]
+            xnorm2 += x * x
+        if xnorm2 == 0.0:
+            continue
+        beta = -math.copysign(math.sqrt(alpha * alpha + xnorm2), alpha)
+        tau = (beta - alpha) / beta
+        scale = 1.0 / (alpha - beta)
+        for t in range(1, m):
+            A_ps[sup[j, t], j] *= scale
+        A_ps[p, j] = beta
+        taus[j] = tau
+        for c in range(j + 1, n_ps):
+            s = A_ps[p, c]
+            for t in range(1, m):
+                i = sup[j, t]
+                s += A_ps[i, j] * A_ps[i, c]
+            if s == 0.0:
+                continue
+            s *= tau
+            A_ps[p, c] -= s
+            for t in range(1, m):
+                i = sup[j, t]
+                A_ps[i, c] -= s * A_ps[i, j]
+    for i in range(k):
+        y[i] = lam_err[i]
+    for j in range(n_ps):  # y = Q_p^T y
+        _reflect(A_ps, taus[j], j, sup, count[j], y)
+    for j in range(n_ps):  # drop range(A_p)
+        if piv[j] >= 0:
+            y[piv[j]] = 0.0
+    for j in range(n_ps - 1, -1, -1):  # y = Q_p y
+        _reflect(A_ps, taus[j], j, sup, count[j], y)
+    for i in range(k):
+        e_f_dot[i] += y[i]
+
+
+@jit(inline=True)
+def _reflect(V: np.ndarray, tau: float, j: int, sup: np.ndarray, m: int, y: np.ndarray) -> None:
+    """y = H_j y, H_j = I - tau v v^T, v = 1 at row sup[j, 0], V[sup[j, t], j] (internal)."""
+    if tau == 0.0:
+        return
+    p = sup[j, 0]
+    s = y[p]
+    for t in range(1, m):
+        i = sup[j, t]
+        s += V[i, j] * y[i]
+    s *= tau
+    y[p] -= s
+    for t in range(1, m):
+        i = sup[j, t]
+        y[i] -= s * V[i, j]
 
 
 @jit

@@ -27,6 +27,7 @@ from ._jit import jit
 
 __all__ = [
     "JACOBI_MAX",
+    "SPARSE_LU",
     "cholesky",
     "cholesky_solve",
     "condition_number",
@@ -41,11 +42,16 @@ EPS = 2.220446049250313e-16
 JACOBI_MAX = 8
 """Largest column count for which :func:`condition_number` uses Jacobi (measured: below
 it Jacobi is faster than a LAPACK call, above it LAPACK's O(n^3) bidiagonalisation wins)."""
+SPARSE_LU = 8
+"""Above this size :func:`lu_factor` updates along each pivot row's nonzeros alone."""
 
 
 @jit
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     """Factor a square ``a`` (n, n) in place as P A = L U (unit L below, U on and above).
+
+    Above :data:`SPARSE_LU` the updates run along each pivot row's nonzeros alone (a
+    closure Jacobian's rows have few; the skipped updates would subtract exact zeros).
 
     Args:
         a: The matrix, overwritten by L and U.
@@ -54,7 +60,16 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
     Returns:
         0, or 1 + the first step whose pivot is exactly zero (``a`` singular).
     """
+    if a.shape[0] > SPARSE_LU:
+        return _lu_factor(a, piv, np.empty(a.shape[0], dtype=np.int64))
+    return _lu_factor(a, piv, piv[:0])
+
+
+@jit(inline=True)
+def _lu_factor(a: np.ndarray, piv: np.ndarray, cols: np.ndarray) -> int:
+    """:func:`lu_factor`, sparse pivot rows when ``cols`` (n,) is given (internal)."""
     n = a.shape[0]
+    sparse = cols.shape[0] > 0
     for i in range(n):
         p = i
         big = abs(a[i, i])
@@ -71,11 +86,25 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> int:
                 a[i, c] = a[p, c]
                 a[p, c] = tmp
         inv = 1.0 / a[i, i]
+        if not sparse:
+            for r in range(i + 1, n):
+                f = a[r, i] * inv
+                a[r, i] = f
+                if f != 0.0:
+                    for c in range(i + 1, n):
+                        a[r, c] -= f * a[i, c]
+            continue
+        count = 0
+        for c in range(i + 1, n):
+            if a[i, c] != 0.0:
+                cols[count] = c
+                count += 1
         for r in range(i + 1, n):
             f = a[r, i] * inv
             a[r, i] = f
             if f != 0.0:
-                for c in range(i + 1, n):
+                for t in range(count):
+                    c = cols[t]
                     a[r, c] -= f * a[i, c]
     return 0
 
@@ -134,7 +163,10 @@ def lu_solve_matrix(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
 def cholesky(a: np.ndarray) -> bool:
     """Factor a symmetric positive definite ``a`` (n, n) in place: A = L L^T.
 
-    Its lower triangle becomes L (the strict upper triangle is left as it was).
+    Its lower triangle becomes L (the strict upper triangle is left as it was). Right
+    looking: column j of L, then the trailing lower triangle updated by it along rows
+    (each entry sees the same subtractions in the same order as in the inner-product
+    form, without its chain of dependent additions).
 
     Returns:
         False when a pivot is not positive (not positive definite to rounding).
@@ -142,17 +174,17 @@ def cholesky(a: np.ndarray) -> bool:
     n = a.shape[0]
     for j in range(n):
         s = a[j, j]
-        for c in range(j):
-            s -= a[j, c] * a[j, c]
         if not s > 0.0:
             return False
         d = math.sqrt(s)
         a[j, j] = d
         for i in range(j + 1, n):
-            s = a[i, j]
-            for c in range(j):
-                s -= a[i, c] * a[j, c]
-            a[i, j] = s / d
+            a[i, j] = a[i, j] / d
+        for i in range(j + 1, n):
+            f = a[i, j]
+            if f != 0.0:
+                for c in range(j + 1, i + 1):
+                    a[i, c] -= f * a[c, j]
     return True
 
 

@@ -81,6 +81,8 @@ STEP_FIELDS = (
     "A_f",
     "K_f",
     "n_body",  # 10 x bodies: the armature columns follow
+    "body_rows",  # (bodies, depth) int: the velocities of the joints supporting each body
+    "body_count",  # (bodies,) int: their count (the regressor's nonzero rows)
     "period",
     "lower",
     "upper",
@@ -120,10 +122,27 @@ STEP_FIELDS = (
     "A_d",
     "sv_d",
     "svd_work_d",
+    # A_d's block structure (pcontrol.kernels.structured), when it has one: its rows, its
+    # columns as columns of A, the blocks' starts, the border column of A (-1: none)
+    "d_structured",
+    "d_rows",
+    "d_cols",
+    "d_starts",
+    "d_border",
+    "d_dw",
+    "d_iw",
     "cond",  # (5,) cond(A_d), cond(J_a), max |H(q)|, max |A v|, max |v|
     "AAT",
     "La",  # (AA^T)^-1 A_a (k, n_a)
-    "D",  # basis of the commandable forces (k, r)
+    "idx_ps",  # the passive velocities (n - n_a,), the sparsest columns of A first
+    "A_ps",  # A's passive columns (k, n - n_a), then their QR (R and the reflectors)
+    "p_taus",  # (n - n_a,) the reflectors' tau
+    "p_piv",  # (n - n_a,) int: their pivot rows (-1: none)
+    "p_used",  # (k,) int: rows taken as pivots
+    "p_sup",  # (n - n_a, k) int: each reflector's rows, its pivot first
+    "p_count",  # (n - n_a,) int: their count
+    "proj",  # scratch (k,)
+    "row_cols",  # scratch (n,): the nonzero columns of a row of A
     "Ah",  # (k,)
     "Y_bar",
     "u",
