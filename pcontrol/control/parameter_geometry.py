@@ -236,6 +236,16 @@ class PhysicalMetric:
         )
         w_arm = np.diag(E)[10 * nb :] / g_arm
         weights = np.concatenate([w_body, w_arm])
+        if scale and not weights.max() > 0:  # the floor would give Gamma^-1 ~ 1e300
+            raise InvalidInputError(
+                "the reference does not excite the dynamics (the regressor is zero along "
+                "it: no motion, no gravity in the robot's plane): the physical geometry "
+                "scales its gains by that excitation; give a reference that moves, "
+                "adaptation=0, or parameter_geometry='box'",
+                name="trajectory",
+                expected="a reference along which the regressor is not zero",
+                received=trajectory,
+            )
         weights = np.maximum(weights, _FLOOR * max(float(weights.max()), 1e-300))
         self.weights = weights
         # Gamma^-1 with c = 1, then c from lambda_max(Gamma^-1 E) = omega^2
