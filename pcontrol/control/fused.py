@@ -31,7 +31,6 @@ Imports: numpy, pinocchio, :mod:`pcontrol.errors`, :mod:`pcontrol.kernels`,
 from __future__ import annotations
 
 import itertools
-import math
 from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
@@ -285,7 +284,7 @@ class FusedStep:
             force_arr = force
         else:
             force_arr = as_vector(force, self.robot.k, "force", magnitude=LARGEST)
-        if t.__class__ is not float or not math.isfinite(t):
+        if t.__class__ is not float or not -LARGEST <= t <= LARGEST:  # NaN too
             t = as_scalar(t, "t", minimum=-LARGEST, maximum=LARGEST)
         if self.sinusoid:
             ref = None

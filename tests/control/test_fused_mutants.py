@@ -112,6 +112,7 @@ def test_inputs_of_other_layouts(seed_robot, rng):
 
 
 def test_inputs_beyond_the_bound_and_a_bad_reference_velocity(seed_robot):
+    """Refused by name on both paths (the fused step took a finite t beyond 1e150)."""
     q, v = seed_robot.home, np.zeros(seed_robot.n)
 
     class Broken:
@@ -125,6 +126,8 @@ def test_inputs_beyond_the_bound_and_a_bad_reference_velocity(seed_robot):
         (None, (0.0, q, np.full(6, -1e151), None), "v"),
         (None, (0.0, q, v, np.array([0.0, 1e151, 0.0, 0.0])), "force"),
         (Broken(), (0.0, q, v, None), "reference velocity"),
+        (None, (1e151, q, v, None), "t"),
+        (None, (-1e151, q, v, None), "t"),
     ]
     for traj, args, name in cases:
         for jit in (True, False):
