@@ -6,11 +6,21 @@ step of the same law: x_next = x + T x_dot), texts and error attributes written 
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
+import scipy.optimize
 
 import pcontrol
-from pcontrol import AdaptiveHybridController, ComputedTorqueController, InvalidInputError
+from pcontrol import (
+    AdaptiveHybridController,
+    ClosureWarning,
+    ComputedTorqueController,
+    InvalidInputError,
+    SingularityThresholds,
+    SingularityWarning,
+)
 from pcontrol.trajectory import paper_trajectory
 
 
@@ -120,3 +130,81 @@ def test_the_repr_names_the_configuration(seed_robot):
         "ComputedTorqueController(robot='redundant_2dof', name='ct', period=0.01, "
         "distribution='qp', n_p=66, jit=False)"
     )
+
+
+def test_a_state_off_the_loops_warns_once_per_run_then_errors(seed_robot):
+    """Between the closure tolerance's warning and error thresholds: one ClosureWarning
+    per run (naming the controller and the time), the law applied; beyond the error
+    threshold, in position or in velocity alone: an error, warned or not."""
+    robot = seed_robot.with_torque_limits(1e3)
+    ctrl = AdaptiveHybridController(robot, paper_trajectory(), robot.parameters, jit=False)
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    off = s.q.copy()
+    off[1] += 1e-4  # a passive joint: the closure residual ~1e-4 (warn 1e-6, error 1e-2)
+    with pytest.warns(ClosureWarning, match=r"controller 'adaptive_hybrid' at t = 0\.5 s"):
+        ctrl.step(0.5, off, s.v)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ctrl.step(0.51, off, s.v)  # warned already this run
+        far = s.q.copy()
+        far[1] += 0.1
+        with pytest.raises(InvalidInputError) as info:
+            ctrl.step(0.52, far, s.v)
+        assert info.value.name == "q"
+        fast = s.v + 0.5 * robot.state(s.q).A[0]  # |A v| ~ 0.5 m/s: beyond 1e-2
+        with pytest.raises(InvalidInputError) as info:
+            ctrl.step(0.53, s.q, fast)
+        assert info.value.name == "v"
+    ctrl.reset()  # a new run: warned again
+    with pytest.warns(ClosureWarning):
+        ctrl.step(0.5, off, s.v)
+
+
+def test_a_law_that_overflows_names_the_measurement(seed_robot):
+    """Estimates of 1e150 times the robot's (physical), K_d = 1 and adaptation off:
+    u ~ 1e151 while p_dot = 0; the step and evaluate refuse it, naming v (or the force
+    when larger)."""
+    robot = seed_robot.with_torque_limits(1e3)
+    heavy = robot.parameters * 1e150  # at most 5e149
+    ctrl = AdaptiveHybridController(
+        robot, paper_trajectory(), heavy, K_d=1.0, adaptation=0.0, jit=False
+    )
+    s = robot.reduced_state([1.3, 2.2], [3.0, -2.0])
+    with pytest.raises(InvalidInputError, match=r"max \|q\| = [0-9.]+, max \|v\|") as info:
+        ctrl.step(0.0, s.q, s.v)
+    assert (info.value.name, info.value.received) == ("v", float(np.abs(s.v).max()))
+    assert np.array_equal(ctrl.internal_state, ctrl._x0)
+    force = np.array([0.0, 0.0, -7e3, 0.0])
+    with pytest.raises(InvalidInputError) as info:
+        ctrl.evaluate(0.0, s, force, ctrl.internal_state)
+    assert (info.value.name, info.value.received) == ("force", 7e3)
+
+
+def test_damped_policy_solves_the_damped_least_squares(seed_robot):
+    """With warn = 1.001 (below cond(A_d), and cond(J_a) of the damped state, here) the
+    damped policy damps the state and the torques: tau minimises
+    |L(J_a^T tau - u)|^2 + mu^2 |tau|^2 within the limits, L = M_bar(p_hat)^-1 of the
+    damped state, mu = sigma_max(J_a) / warn (scipy's bounded least squares on the
+    stacked system)."""
+    robot = seed_robot.with_torque_limits(0.5)
+    thresholds = SingularityThresholds(warn=1.001, error=1e8)
+    ctrl = AdaptiveHybridController(
+        robot, paper_trajectory(), robot.parameters, singularity=thresholds,
+        singularity_policy="damped", jit=False,
+    )  # fmt: skip
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    x = ctrl.internal_state
+    x[: x.size - robot.k] *= 1.3  # estimates other than the robot's
+    with pytest.warns(SingularityWarning, match="damped solution"):
+        ev = ctrl.evaluate(0.0, s, None, x)
+    out = ev.output
+    assert out.status == "damped"
+    damped = s.damped(float(s.A_d_singular_values[0]) / 1.001)
+    J_a = damped.J_a
+    mu = float(np.linalg.svd(J_a, compute_uv=False)[0]) / 1.001
+    L = np.linalg.inv(damped.reduced_inertia(x[: x.size - robot.k]))
+    A = np.vstack([L @ J_a.T, mu * np.eye(robot.n_a)])
+    b = np.concatenate([L @ out.u, np.zeros(robot.n_a)])
+    best = scipy.optimize.lsq_linear(A, b, bounds=(-0.5, 0.5), method="bvls", tol=1e-14)
+    np.testing.assert_allclose(out.tau_a, best.x, rtol=0, atol=1e-9)
+    assert np.abs(out.tau_a).max() == pytest.approx(0.5)  # a limit binds

@@ -77,9 +77,10 @@ def test_samples_are_checked(seed_robot):
     with pytest.raises(InvalidInputError, match="not with a function") as info:
         OpenLoop(seed_robot, lambda t: np.zeros(3), times=[0.0])
     assert (info.value.name, info.value.received) == ("times", [0.0])
+    assert info.value.expected is None
     with pytest.raises(InvalidInputError, match="not with constant") as info:
         OpenLoop(seed_robot, np.zeros(3), times=[0.0])
-    assert info.value.name == "times"
+    assert (info.value.name, info.value.expected, info.value.received) == ("times", None, [0.0])
     with pytest.raises(InvalidInputError, match=r"shape \(N, 3\), N >= 1") as info:
         OpenLoop(seed_robot, np.zeros((0, 3)))
     assert (info.value.name, info.value.expected) == ("torques", (None, 3))
