@@ -208,3 +208,86 @@ def test_damped_policy_solves_the_damped_least_squares(seed_robot):
     best = scipy.optimize.lsq_linear(A, b, bounds=(-0.5, 0.5), method="bvls", tol=1e-14)
     np.testing.assert_allclose(out.tau_a, best.x, rtol=0, atol=1e-9)
     assert np.abs(out.tau_a).max() == pytest.approx(0.5)  # a limit binds
+
+
+@pytest.mark.parametrize("jit", [False, True])
+def test_the_controllers_thresholds_decide(seed_robot, jit):
+    """cond(A_d) = 4.8 at this state: above a warning threshold of 2 (a warning), above an
+    error threshold of 3 (an error); the robot's own thresholds (1e3, 1e8) would say
+    nothing."""
+    robot = seed_robot.with_torque_limits(1e3)
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+
+    def make(warn, error, policy="warn"):
+        return AdaptiveHybridController(
+            robot, paper_trajectory(), robot.parameters, jit=jit, singularity_policy=policy,
+            singularity=SingularityThresholds(warn=warn, error=error),
+        )  # fmt: skip
+
+    with pytest.warns(SingularityWarning):
+        make(2.0, 1e8).step(0.0, s.q, s.v)
+    with pytest.raises(pcontrol.SingularConfigurationError) as info:
+        make(2.0, 3.0).step(0.0, s.q, s.v)
+    assert info.value.threshold == 3.0
+    with pytest.raises(pcontrol.SingularConfigurationError) as info:
+        make(2.0, 1e8, "raise").step(0.0, s.q, s.v)
+    assert info.value.threshold == 2.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = make(5.0, 1e8).step(0.0, s.q, s.v)
+    assert out.conditioning.parametrisation == pytest.approx(4.78, abs=0.01)
+
+
+@pytest.mark.parametrize("jit", [False, True])
+def test_policies_at_an_actuation_only_singularity(jit):
+    """The five-bar with (phi1, theta2) independent, at a state where cond(A_d) = 1.04 and
+    cond(J_a) = 2.59: with warn = 2 only the actuation is near a singularity."""
+    robot = pcontrol.load_robot("five_bar").with_independent_joints(["phi1", "theta2"])
+    robot = robot.with_torque_limits(1e3)
+    s = robot.reduced_state([-1.93241782, 0.89479751], [0.0, 0.0])
+    assert s.conditioning.parametrisation < 2.0 < s.conditioning.actuation
+    traj = pcontrol.Sinusoid(s.theta, [0.01, 0.01], [1.0, 1.0])
+
+    def make(policy):
+        return AdaptiveHybridController(
+            robot, traj, robot.parameters, jit=jit, singularity_policy=policy,
+            singularity=SingularityThresholds(warn=2.0, error=1e8),
+        )  # fmt: skip
+
+    with pytest.warns(SingularityWarning, match="actuation"):
+        make("warn").step(0.0, s.q, s.v)
+    with pytest.raises(pcontrol.SingularConfigurationError) as info:
+        make("raise").step(0.0, s.q, s.v)
+    assert info.value.kind == "actuation"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = make("damped").step(0.0, s.q, s.v)
+    assert out.status == "damped"
+    messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
+    assert len(messages) == 1
+    assert "near an actuation singularity" in messages[0]
+
+
+@pytest.mark.parametrize("jit", [False, True])
+def test_policies_away_from_singularities_and_one_warning_when_damped(seed_robot, jit):
+    robot = seed_robot.with_torque_limits(1e3)
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    for policy in ("raise", "damped"):
+        ctrl = AdaptiveHybridController(
+            robot, paper_trajectory(), robot.parameters, jit=jit, singularity_policy=policy
+        )
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            assert ctrl.step(0.0, s.q, s.v).status == "ok"
+    # both near their singularities: one warning (the parametrisation's), damped torques
+    ctrl = AdaptiveHybridController(
+        robot, paper_trajectory(), robot.parameters, jit=jit, singularity_policy="damped",
+        singularity=SingularityThresholds(warn=1.001, error=1e8),
+    )  # fmt: skip
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = ctrl.step(0.0, s.q, s.v)
+    assert out.status == "damped"
+    messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
+    assert len(messages) == 1
+    assert "near a parametrisation singularity" in messages[0]
