@@ -43,20 +43,26 @@ class _Samples:
 def test_reference_checks_name_the_bad_part():
     good = ReferenceSample(np.zeros(2), np.ones(2), -np.ones(2))
     out = reference_sample(_Samples(good), 0.0, 2)
+    # integers (lists of them) are read as floats: the fused step needs float64
+    ints = reference_sample(_Samples(([1, 2], [0, 0], [3, -1])), 0.0, 2)
+    assert all(part.dtype == np.float64 for part in ints)
     assert isinstance(out, ReferenceSample)
     np.testing.assert_array_equal(out.velocity, [1.0, 1.0])
     np.testing.assert_array_equal(out.acceleration, [-1.0, -1.0])
     bad = ReferenceSample(np.zeros(2), np.array([0.0, np.inf]), np.array([np.nan, 0.0]))
     with pytest.raises(InvalidInputError, match=r"velocity, acceleration at t = 0\.5") as info:
         reference_sample(_Samples(bad), 0.5, 2)
-    assert info.value.name == "reference velocity"
+    assert (info.value.name, info.value.expected) == ("reference velocity", "finite values")
     assert info.value.t == 0.5
     with pytest.raises(InvalidInputError, match="beyond") as info:
         reference_sample(_Samples((np.full(2, 1e151), np.zeros(2), np.zeros(2))), 0.0, 2)
     assert info.value.name == "reference position"
-    with pytest.raises(InvalidInputError, match=r"shape \(2,\)") as info:
+    with pytest.raises(
+        InvalidInputError, match=r"shape \(2,\), got \[\(2,\), \(3,\), \(2,\)\]"
+    ) as info:
         reference_sample(_Samples((np.zeros(2), np.zeros(3), np.zeros(2))), 0.0, 2)
     assert info.value.received == [(2,), (3,), (2,)]
+    assert (info.value.name, info.value.expected) == ("reference", (2,))
     with pytest.raises(InvalidInputError, match="got int") as info:
         reference_sample(_Samples(5), 0.0, 2)
     assert info.value.received == []
