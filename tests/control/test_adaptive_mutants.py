@@ -7,8 +7,11 @@ armatures)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from pcontrol import AdaptiveHybridController, ControlOutput, InvalidInputError
 from pcontrol.control import default_parameter_bounds
+from pcontrol.trajectory import paper_trajectory
 
 
 def test_default_bounds_are_the_masses_diagonal_inertias_and_armatures(seed_robot):
@@ -23,3 +26,19 @@ def test_default_bounds_are_the_masses_diagonal_inertias_and_armatures(seed_robo
     assert lower[10] == 0.0  # the second body's mass
     assert np.isneginf(lower[8])  # Iyz is free
     np.testing.assert_array_equal(upper, np.full(expected.size, np.inf))
+
+
+def test_lyapunov_needs_an_output_of_this_law(seed_robot):
+    ctrl = AdaptiveHybridController(seed_robot, paper_trajectory(), seed_robot.parameters)
+    M = np.eye(2)
+    with pytest.raises(InvalidInputError, match="got tuple") as info:
+        ctrl.lyapunov((1, 2), M, seed_robot.parameters)
+    assert (info.value.name, info.value.expected, info.value.received) == (
+        "output",
+        "ControlOutput",
+        "tuple",
+    )
+    bare = ControlOutput(np.zeros(3))  # a ControlOutput without r, e_m, e_f, p_hat
+    with pytest.raises(InvalidInputError, match="got ControlOutput") as info:
+        ctrl.lyapunov(bare, M, seed_robot.parameters)
+    assert info.value.received == "ControlOutput"

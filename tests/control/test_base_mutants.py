@@ -291,3 +291,29 @@ def test_policies_away_from_singularities_and_one_warning_when_damped(seed_robot
     messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
     assert len(messages) == 1
     assert "near a parametrisation singularity" in messages[0]
+
+
+def test_evaluate_compiled_is_the_fused_evaluation_or_none(seed_robot):
+    robot = seed_robot.with_torque_limits(1e3)
+    traj = paper_trajectory()
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    numpy_path = AdaptiveHybridController(robot, traj, robot.parameters, jit=False)
+    assert numpy_path.evaluate_compiled(0.0, s.q, s.v, None, numpy_path.internal_state) is None
+
+    class OwnLaw(AdaptiveHybridController):
+        def _motion(self, state, ref, p_hat, e_f, e_f_dot):
+            return super()._motion(state, ref, p_hat, e_f, e_f_dot)
+
+    if not pcontrol.kernels.JIT_ENABLED:
+        return
+    own = OwnLaw(robot, traj, robot.parameters)
+    assert own.evaluate_compiled(0.0, s.q, s.v, None, own.internal_state) is None
+    fused = AdaptiveHybridController(robot, traj, robot.parameters)
+    x = np.round(fused.internal_state * 1e3).astype(np.int64)  # integers: read as floats
+    out, x_dot = fused.evaluate_compiled(0.0, s.q, s.v, None, x)
+    expected = numpy_path.evaluate(0.0, s, None, x.astype(float))
+    np.testing.assert_allclose(out.tau_a, expected.output.tau_a, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(x_dot, expected.x_dot, rtol=1e-12, atol=1e-12)
+    with pytest.raises(InvalidInputError) as info:
+        fused.evaluate_compiled(0.0, s.q, s.v, None, fused.internal_state[:-1])
+    assert info.value.name == "x"
