@@ -77,7 +77,7 @@ def test_json_forms_of_dataclasses_named_tuples_and_paths():
     Pair = namedtuple("Pair", "a b")
     assert _jsonable(Pair(1, 2)) == {"a": 1, "b": 2}
     assert _jsonable(Path("/tmp/x.npz")) == "/tmp/x.npz"
-    with pytest.raises(TypeError, match="^type is not JSON serialisable$"):
+    with pytest.raises(TypeError, match=r"^type is not JSON serialisable$"):
         _jsonable(Faults)  # a dataclass type, not an instance
-    with pytest.raises(TypeError, match="^object is not JSON serialisable$"):
+    with pytest.raises(TypeError, match=r"^object is not JSON serialisable$"):
         _jsonable(object())
