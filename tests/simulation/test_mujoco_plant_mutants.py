@@ -1,0 +1,78 @@
+"""The MuJoCo plant's generalised force and the simulator's MuJoCo loop with a wall, a
+force-measuring law and a half-millisecond step (skipped without mujoco).
+
+Mutation testing (docs/testing.md). Oracle: the same run on pcontrol's reduced plant
+(rigid loops, RK4), and a law whose force coupling must vanish without a force sensor."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pcontrol
+from pcontrol import AdaptiveHybridController, ClosureWarning, InvalidInputError, Simulator
+from pcontrol.simulation.wrenches import ExternalWrench, SpringDamperWall
+
+pytest.importorskip("mujoco")
+
+from pcontrol.simulation.mujoco_plant import MujocoPlant
+
+
+def test_the_generalised_force_lands_on_the_velocity_order(seed_robot):
+    plant = MujocoPlant(seed_robot)
+    tau = np.arange(1.0, seed_robot.n + 1.0)
+    plant.apply_generalized(tau)
+    applied = plant.data.qfrc_applied
+    assert np.all(np.isfinite(applied))
+    np.testing.assert_array_equal(applied[plant._dof], tau)
+    assert np.abs(applied).sum() == tau.sum()  # nothing elsewhere
+    for bad in (np.full(seed_robot.n, 1e151), np.zeros(seed_robot.n - 1)):
+        with pytest.raises(InvalidInputError) as info:
+            plant.apply_generalized(bad)
+        assert info.value.name == "tau"
+
+
+def _run(robot, model, measure_force, lambda2):
+    traj = pcontrol.paper_trajectory()
+    wrong = pcontrol.perturb_parameters(robot.model, relative_error=0.2, seed=1)
+    start = robot.reduced_state(traj(0.0).position, traj(0.0).velocity)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, start.q)
+    tip = data.oMf[robot.frame_id("tip3")].translation.copy()
+    # the tip starts 1 mm inside a soft wall (100 N/m): pushed along +x from the start
+    wall = ExternalWrench(
+        "tip3", SpringDamperWall(tip + np.array([1e-3, 0.0, 0.0]), [1.0, 0.0, 0.0], 100.0)
+    )
+    ctrl = AdaptiveHybridController(robot, traj, wrong, Lambda2=lambda2 * np.ones((2, 4)))
+    sim = Simulator(
+        robot, ctrl, plant_model=model, plant_step=5e-4, measure_force=measure_force,
+        wrenches=[wall],
+    )  # fmt: skip
+    with warnings.catch_warnings():
+        # MuJoCo's soft loops: |A v| ~ 3e-6 at the controller (warned once); the
+        # simulator's own checks of the plant's state must not warn
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", "controller", ClosureWarning)
+        return sim.run(0.2)
+
+
+def test_the_mujoco_loop_follows_the_reduced_plant(seed_robot):
+    """Measured: 4.6e-5 rad apart over 0.2 s (the wall's force is held over each MuJoCo
+    step, evaluated at every Runge-Kutta stage in the reduced plant: O(h)); the force
+    coupling Lambda2 moves the motion by 4e-3 rad, the wall by 3.5e-2."""
+    rigid = _run(seed_robot, "reduced", True, 0.5)
+    soft = _run(seed_robot, "mujoco", True, 0.5)
+    assert soft.termination.completed, soft.termination
+    assert len(soft.t) == 21
+    np.testing.assert_array_equal(soft.t, rigid.t)
+    assert np.abs(soft.theta - rigid.theta).max() < 5e-4
+    assert np.abs(soft.theta_dot - rigid.theta_dot).max() < 5e-2
+    np.testing.assert_array_equal(soft.q[:, seed_robot.qidx_i], soft.theta)
+    assert np.all(np.isfinite(soft.q))
+    blind = _run(seed_robot, "mujoco", False, 0.5)
+    assert np.abs(blind.theta - soft.theta).max() > 2e-3  # the force measured matters
+    uncoupled = _run(seed_robot, "mujoco", False, 0.0)  # no force: e_f = 0, Lambda2 idle
+    np.testing.assert_array_equal(blind.theta, uncoupled.theta)
