@@ -1,0 +1,125 @@
+"""The reference continuous loop (``jit=False``) against the compiled one, and the MuJoCo
+plant's step durations.
+
+Mutation testing (docs/testing.md). Oracle: the compiled continuous loop
+(``_run_continuous_compiled``), which evaluates the same sequence to rounding with its own
+code; the terminations' reasons and times; the errors' attributes."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import pcontrol
+from pcontrol import AdaptiveHybridController, InvalidInputError, OpenLoop, Simulator
+from pcontrol.kernels import JIT_ENABLED
+from pcontrol.simulation.wrenches import ExternalWrench, SpringDamperWall
+
+pytestmark = pytest.mark.skipif(not JIT_ENABLED, reason="needs the compiled loop (numba)")
+
+
+def _wall(robot, q):
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    tip = data.oMf[robot.frame_id("tip3")].translation.copy()
+    return ExternalWrench(
+        "tip3", SpringDamperWall(tip + np.array([1e-3, 0.0, 0.0]), [1.0, 0.0, 0.0], 100.0, 2.0)
+    )
+
+
+def _both(make, duration, **kw):
+    out = []
+    for jit in (True, False):
+        ctrl = make(jit)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", pcontrol.ClosureWarning)
+            res = Simulator(kw.pop("plant", ctrl.robot), ctrl, continuous=True, jit=jit, **kw).run(
+                duration
+            )
+        out.append((res, ctrl))
+    return out
+
+
+def test_the_reference_continuous_loop_is_the_compiled_one(seed_robot):
+    """A controller on another (equal) robot object, a force coupling, a damped wall (a
+    function of t and v): the same run to rounding, the same final internal state."""
+    traj = pcontrol.paper_trajectory()
+    wrong = pcontrol.perturb_parameters(seed_robot.model, relative_error=0.2, seed=1)
+    own = seed_robot.with_torque_limits(seed_robot.torque_upper)  # another object
+    start = seed_robot.reduced_state(traj(0.0).position, traj(0.0).velocity)
+
+    def make(jit):
+        return AdaptiveHybridController(own, traj, wrong, Lambda2=0.5 * np.ones((2, 4)), jit=jit)
+
+    (a, ca), (b, cb) = _both(make, 0.05, plant=seed_robot, wrenches=[_wall(seed_robot, start.q)])
+    assert a.termination.completed
+    assert b.termination.completed
+    assert len(b.t) == 51
+    np.testing.assert_array_equal(a.t, b.t)
+    for name in ("theta", "theta_dot", "tau_a", "p_hat", "multipliers"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.abs(x - y).max() <= 1e-10 * max(1.0, np.abs(x).max()), name
+    assert np.abs(ca.internal_state - cb.internal_state).max() < 1e-12
+    assert np.abs(cb.internal_state - cb._x0).max() > 1e-3  # it adapted
+
+
+class _Failing(OpenLoop):
+    """Zero torques until t = 0.02 s, then an error (or torques beyond the limits)."""
+
+    def __init__(self, robot, kind):
+        super().__init__(robot, trajectory=pcontrol.paper_trajectory())
+        self.kind = kind
+
+    def evaluate(self, t, state, force, x):
+        if t > 0.02:
+            if self.kind == "raise":
+                raise RuntimeError("boom")
+            out = super().evaluate(t, state, force, x)
+            return out._replace(output=out.output._replace(tau_a=np.full(3, 50.0)))
+        return super().evaluate(t, state, force, x)
+
+
+@pytest.mark.parametrize("kind", ["raise", "beyond"])
+def test_a_failing_controller_stops_both_loops_alike(seed_robot, kind):
+    (a, _), (b, _) = _both(lambda jit: _Failing(seed_robot, kind), 0.05)
+    for res in (a, b):
+        assert res.termination.reason == "controller_error"
+    assert a.termination.time == b.termination.time
+    assert a.termination.error == b.termination.error
+    assert a.termination.message == b.termination.message
+    assert len(a.t) == len(b.t)
+    if kind == "raise":
+        assert b.termination.error == "RuntimeError"
+        assert b.termination.message == "RuntimeError: boom"
+
+
+def test_a_plant_that_overflows_stops_both_loops_alike(seed_robot):
+    robot = seed_robot.with_torque_limits(np.inf)
+    (a, _), (b, _) = _both(
+        lambda jit: OpenLoop(robot, np.full(3, 1e140), trajectory=pcontrol.paper_trajectory()), 0.1
+    )
+    assert b.termination.reason == "non_finite"
+    assert (a.termination.reason, a.termination.time) == ("non_finite", b.termination.time)
+    assert b.termination.time is not None
+    assert len(a.t) == len(b.t)
+
+
+def test_mujoco_step_durations_are_checked(seed_robot):
+    pytest.importorskip("mujoco")
+    from pcontrol.simulation.mujoco_plant import MujocoPlant
+
+    plant = MujocoPlant(seed_robot, timestep=1e-3)
+    plant.reset(seed_robot.home, np.zeros(seed_robot.n))
+    plant.step(np.zeros(3), 3e-3)
+    assert plant.time == pytest.approx(3e-3, abs=1e-15)
+    for bad in (0.0, -1e-3, 2.5e-3, 2e9, np.nan):
+        with pytest.raises(InvalidInputError) as info:
+            plant.step(np.zeros(3), bad)
+        assert info.value.name == "duration"
+    with pytest.raises(InvalidInputError) as info:
+        plant.step(np.zeros(3), 1.5e-3)
+    assert (info.value.expected, info.value.received) == ("k x 0.001", 1.5e-3)
