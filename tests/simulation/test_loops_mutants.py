@@ -116,10 +116,18 @@ def test_mujoco_step_durations_are_checked(seed_robot):
     plant.reset(seed_robot.home, np.zeros(seed_robot.n))
     plant.step(np.zeros(3), 3e-3)
     assert plant.time == pytest.approx(3e-3, abs=1e-15)
-    for bad in (0.0, -1e-3, 2.5e-3, 2e9, np.nan):
+    for bad in (0.0, -1e-3, 2.5e-3, 3e-3 + 1e-8, 2e9, np.nan):
         with pytest.raises(InvalidInputError) as info:
             plant.step(np.zeros(3), bad)
         assert info.value.name == "duration"
     with pytest.raises(InvalidInputError) as info:
         plant.step(np.zeros(3), 1.5e-3)
     assert (info.value.expected, info.value.received) == ("k x 0.001", 1.5e-3)
+    # the plant's state is reported as it is, off the loops or not
+    q = seed_robot.home.copy()
+    q[1] += 1e-3
+    plant.reset(q, np.zeros(seed_robot.n))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        state = plant.state()
+    assert np.abs(state.residual).max() > 1e-4
