@@ -76,3 +76,39 @@ def test_the_mujoco_loop_follows_the_reduced_plant(seed_robot):
     assert np.abs(blind.theta - soft.theta).max() > 2e-3  # the force measured matters
     uncoupled = _run(seed_robot, "mujoco", False, 0.0)  # no force: e_f = 0, Lambda2 idle
     np.testing.assert_array_equal(blind.theta, uncoupled.theta)
+
+
+def test_the_plant_is_the_exporters_default_model_and_checks_its_options(seed_robot):
+    from pcontrol.model.mjcf_export import mjcf_string
+
+    plant = MujocoPlant(seed_robot)
+    assert plant.xml == mjcf_string(seed_robot)  # joint limits on, tolerance 1e-12, ...
+    assert plant.xml != mjcf_string(seed_robot, joint_limits=False)
+    assert plant.xml != mjcf_string(seed_robot, solver_tolerance=1e-10)
+    fine = MujocoPlant(seed_robot, timestep=1.0)  # the largest step
+    assert fine.timestep == 1.0
+    assert MujocoPlant(seed_robot, xml=plant.xml).xml == plant.xml
+    with pytest.raises(InvalidInputError, match="got str") as info:
+        MujocoPlant("redundant_2dof")
+    assert (info.value.name, info.value.expected, info.value.received) == (
+        "robot",
+        "Robot",
+        "str",
+    )
+    for bad in (0.0, -1e-3, 1.5, np.nan):
+        with pytest.raises(InvalidInputError) as info:
+            MujocoPlant(seed_robot, timestep=bad)
+        assert info.value.name == "timestep"
+
+
+def test_without_mujoco_the_error_says_how_to_install_it(monkeypatch):
+    import sys
+
+    from pcontrol import SolverNotInstalledError
+    from pcontrol.simulation.mujoco_plant import import_mujoco
+
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco raises ImportError
+    with pytest.raises(SolverNotInstalledError, match="needs the mujoco package") as info:
+        import_mujoco()
+    assert (info.value.solver, info.value.installed) == ("mujoco", ())
+    assert info.value.install == "pip install 'pcontrol[mujoco]'"
