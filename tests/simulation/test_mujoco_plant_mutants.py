@@ -112,3 +112,68 @@ def test_without_mujoco_the_error_says_how_to_install_it(monkeypatch):
         import_mujoco()
     assert (info.value.solver, info.value.installed) == ("mujoco", ())
     assert info.value.install == "pip install 'pcontrol[mujoco]'"
+
+
+def test_torques_within_rounding_of_the_limits_are_clipped_others_refused(seed_robot):
+    """Limits +-1: an excess up to 1e-12 x max(1, |limit|) is rounding (clipped), beyond
+    it an error naming the actuators and their torques (6 digits)."""
+    plant = MujocoPlant(seed_robot)
+    plant.apply([1.0 + 5e-13, 0.0, -1.0 - 5e-13])
+    np.testing.assert_array_equal(plant.data.ctrl, [1.0, 0.0, -1.0])
+    cases = [
+        ([1.0 + 1.5e-12, 0.0, 0.0], r"at actuators \[0\]"),
+        ([0.0, -1.5, 0.0], r"at actuators \[1\] \(\[-1\.5\]\)"),
+        ([1.2345678, 0.0, 0.0], r"\(\[1\.234568\]\)"),
+    ]
+    for tau, message in cases:
+        with pytest.raises(InvalidInputError, match=message) as info:
+            plant.apply(tau)
+        assert info.value.name == "tau_a"
+        np.testing.assert_array_equal(info.value.received, tau)
+        lower, upper = info.value.expected
+        np.testing.assert_array_equal(lower, seed_robot.torque_lower)
+        np.testing.assert_array_equal(upper, seed_robot.torque_upper)
+    with pytest.raises(InvalidInputError) as info:
+        plant.apply([0.0, 0.0])
+    assert info.value.name == "tau_a"
+    # large limits: the rounding scales with them
+    big = MujocoPlant(seed_robot.with_torque_limits(1e3))
+    big.apply([1e3 + 5e-10, 0.0, 0.0])
+    # a one-sided infinite limit: the finite side's rounding is 1e-12
+    one_sided = MujocoPlant(seed_robot.with_torque_limits((-np.ones(3), np.full(3, np.inf))))
+    one_sided.apply([5.0, 0.0, -1.0 - 5e-13])
+    for tau in ([0.0, -5.0, 0.0], [0.0, 0.0, -1.0 - 1.5e-12]):
+        with pytest.raises(InvalidInputError):
+            one_sided.apply(tau)
+
+
+def test_reset_checks_its_state_and_clears_the_torques(seed_robot):
+    plant = MujocoPlant(seed_robot)
+    plant.apply([0.5, -0.5, 0.25])
+    plant.reset(seed_robot.home)
+    assert not plant.data.ctrl.any()
+    assert plant.time == 0.0
+    q, v = seed_robot.home, np.zeros(seed_robot.n)
+    for args, name in (
+        ((np.full(q.size, 1e151),), "q"),
+        ((q[:-1],), "q"),
+        ((q, np.full(v.size, 1e151)), "v"),
+        ((q, v[:-1]), "v"),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            plant.reset(*args)
+        assert info.value.name == name
+
+
+def test_the_exporters_options_are_passed_on(seed_robot):
+    from pcontrol.model.mjcf_export import mjcf_string
+
+    options = dict(
+        timestep=2e-3, integrator="Euler", solref=(0.004, 1.0),
+        solimp=(0.95, 0.99, 0.001, 0.5, 2.0), joint_limits=False, solver_tolerance=1e-10,
+    )  # fmt: skip
+    assert MujocoPlant(seed_robot, **options).xml == mjcf_string(seed_robot, **options)
+    broken = MujocoPlant(seed_robot).xml.replace('name="phi1"', 'name="other"')
+    with pytest.raises(InvalidInputError, match="no joint 'phi1'") as info:
+        MujocoPlant(seed_robot, xml=broken)
+    assert (info.value.name, info.value.expected, info.value.received) == ("xml", "phi1", None)
