@@ -177,3 +177,11 @@ def test_the_exporters_options_are_passed_on(seed_robot):
     with pytest.raises(InvalidInputError, match="no joint 'phi1'") as info:
         MujocoPlant(seed_robot, xml=broken)
     assert (info.value.name, info.value.expected, info.value.received) == ("xml", "phi1", None)
+
+
+def test_a_model_with_another_number_of_actuators_is_refused(seed_robot):
+    xml = MujocoPlant(seed_robot).xml
+    lines = [line for line in xml.splitlines() if 'name="theta3_motor"' not in line]
+    with pytest.raises(InvalidInputError, match="has 2 actuators for the robot's 3") as info:
+        MujocoPlant(seed_robot, xml="\n".join(lines))
+    assert (info.value.name, info.value.expected, info.value.received) == ("xml", 3, 2)
