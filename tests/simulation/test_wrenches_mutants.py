@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from pcontrol import InvalidInputError
 from pcontrol.simulation.wrenches import FrameMotion, SpringDamperWall
 
 
@@ -24,3 +26,20 @@ def test_the_wall_pushes_with_its_spring_minus_its_damping():
     )
     assert not wall(_motion([0.0, 0.0, 0.99], [0.0, 0.0, 0.2])).any()
     assert not wall(_motion([0.0, 0.0, 1.01], [0.0, 0.0, -0.2])).any()  # outside
+
+
+def test_the_walls_options_are_checked():
+    soft = SpringDamperWall([0.0, 0.0, 0.0], [3.0, 0.0, 4.0], stiffness=0.5)
+    np.testing.assert_allclose(soft.normal, [0.6, 0.0, 0.8], atol=1e-15)
+    assert (soft.stiffness, soft.damping) == (0.5, 0.0)
+    with pytest.raises(InvalidInputError, match="normal must not be zero") as info:
+        SpringDamperWall([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 1.0)
+    assert (info.value.name, info.value.expected) == ("normal", "|n| > 0")
+    np.testing.assert_array_equal(info.value.received, np.zeros(3))
+    for kwargs, name in (
+        (dict(stiffness=-1.0), "stiffness"),
+        (dict(stiffness=1.0, damping=-1.0), "damping"),
+    ):
+        with pytest.raises(InvalidInputError) as info:
+            SpringDamperWall([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], **kwargs)
+        assert info.value.name == name
