@@ -44,16 +44,29 @@ def _both(make, duration, **kw):
     return out
 
 
-def test_the_reference_continuous_loop_is_the_compiled_one(seed_robot):
+class _OwnLaw(AdaptiveHybridController):
+    """The adaptive law as a law of one's own (no compiled step), failing after ``fail``."""
+
+    fail = np.inf
+
+    def _motion(self, state, ref, p_hat, e_f, e_f_dot):
+        if state.theta[0] > self.fail:
+            raise RuntimeError("boom")
+        return super()._motion(state, ref, p_hat, e_f, e_f_dot)
+
+
+@pytest.mark.parametrize("law", [AdaptiveHybridController, _OwnLaw])
+def test_the_reference_continuous_loop_is_the_compiled_one(seed_robot, law):
     """A controller on another (equal) robot object, a force coupling, a damped wall (a
-    function of t and v): the same run to rounding, the same final internal state."""
+    function of t and v): the same run to rounding, the same final internal state; with a
+    law of one's own the compiled loop evaluates it through the reference path."""
     traj = pcontrol.paper_trajectory()
     wrong = pcontrol.perturb_parameters(seed_robot.model, relative_error=0.2, seed=1)
     own = seed_robot.with_torque_limits(seed_robot.torque_upper)  # another object
     start = seed_robot.reduced_state(traj(0.0).position, traj(0.0).velocity)
 
     def make(jit):
-        return AdaptiveHybridController(own, traj, wrong, Lambda2=0.5 * np.ones((2, 4)), jit=jit)
+        return law(own, traj, wrong, Lambda2=0.5 * np.ones((2, 4)), jit=jit)
 
     (a, ca), (b, cb) = _both(make, 0.05, plant=seed_robot, wrenches=[_wall(seed_robot, start.q)])
     assert a.termination.completed
@@ -81,6 +94,26 @@ class _Failing(OpenLoop):
             out = super().evaluate(t, state, force, x)
             return out._replace(output=out.output._replace(tau_a=np.full(3, 50.0)))
         return super().evaluate(t, state, force, x)
+
+
+def test_a_law_of_ones_own_failing_stops_both_loops_alike(seed_robot):
+    traj = pcontrol.paper_trajectory()
+    start = traj(0.0).position[0]
+
+    def make(jit):
+        ctrl = _OwnLaw(seed_robot, traj, seed_robot.parameters, jit=jit)
+        ctrl.fail = start + 1e-4  # a few steps in
+        return ctrl
+
+    (a, _), (b, _) = _both(make, 0.05)
+    assert b.termination.reason == "controller_error"
+    assert b.termination.message == "RuntimeError: boom"
+    assert (a.termination.reason, a.termination.message) == (
+        "controller_error",
+        "RuntimeError: boom",
+    )
+    assert (a.termination.time, a.termination.error) == (b.termination.time, "RuntimeError")
+    assert 0 < len(a.t) == len(b.t) < 51
 
 
 @pytest.mark.parametrize("kind", ["raise", "beyond"])
