@@ -34,3 +34,10 @@ def test_the_constraint_plants_residual_is_the_robots(seed_robot):
     assert abs(plant.residual() - expected) < 1e-15
     plant.start(seed_robot.home, np.zeros(seed_robot.n))
     assert plant.residual() < 1e-12
+
+
+def test_the_constraint_plants_reduced_inertia_is_the_states(seed_robot):
+    plant = ConstraintPlant(seed_robot, 1e-3, None)
+    state = seed_robot.reduced_state([1.05, 1.95], [0.0, 0.0])
+    M = state.M_bar
+    assert np.abs(plant.reduced_inertia(state.q) - M).max() < 1e-12 * np.abs(M).max()
