@@ -164,3 +164,56 @@ def test_mujoco_step_durations_are_checked(seed_robot):
         warnings.simplefilter("error")
         state = plant.state()
     assert np.abs(state.residual).max() > 1e-4
+
+
+def test_the_reference_constraint_loop_is_the_compiled_one(seed_robot):
+    """pin.constraintDynamics with Baumgarte terms: the reference loop (jit=False) against
+    the compiled one, with a force coupling and a damped wall; and a run that overflows."""
+    traj = pcontrol.paper_trajectory()
+    wrong = pcontrol.perturb_parameters(seed_robot.model, relative_error=0.2, seed=1)
+    start = seed_robot.reduced_state(traj(0.0).position, traj(0.0).velocity)
+    runs = []
+    for measure in (True, False):
+        for jit in (True, False):
+            ctrl = AdaptiveHybridController(
+                seed_robot, traj, wrong, Lambda2=0.5 * np.ones((2, 4)), jit=jit
+            )
+            sim = Simulator(
+                seed_robot, ctrl, plant_model="constraint_dynamics", jit=jit,
+                wrenches=[_wall(seed_robot, start.q)], measure_force=measure,
+            )  # fmt: skip
+            runs.append(sim.run(0.05))
+    a, b, blind, blind_ref = runs
+    np.testing.assert_allclose(blind.theta, blind_ref.theta, rtol=0, atol=1e-12)
+    assert np.abs(blind.theta - a.theta).max() > 1e-6  # the force measured matters
+    assert b.termination.completed
+    assert len(b.t) == len(a.t) == 6
+    for name in ("theta", "theta_dot", "tau_a", "p_hat", "multipliers", "closure_residual"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.abs(x - y).max() <= 1e-10 * max(1.0, np.abs(x).max()), name
+    free = seed_robot.with_torque_limits(np.inf)
+    stops = []
+    for jit in (True, False):
+        ctrl = OpenLoop(free, np.full(3, 1e140), trajectory=traj)
+        sim = Simulator(free, ctrl, plant_model="constraint_dynamics", jit=jit)
+        stops.append(sim.run(0.1).termination)
+    assert stops[1].reason == "non_finite"
+    assert (stops[0].reason, stops[0].time) == (stops[1].reason, stops[1].time)
+
+
+def test_plant_failures_are_named():
+    from pcontrol.simulation.termination import plant_failure
+
+    state = [np.array([1.0, np.inf]), np.zeros(2)]
+    stop = plant_failure(ValueError("x"), state, 0.5)
+    assert (stop.reason, stop.time, stop.error) == ("non_finite", 0.5, "ValueError")
+    assert stop.message == (
+        "the plant's state is not finite (or beyond 1e+06) while integrating to t = 0.5 s "
+        "(ValueError: x)"
+    )
+    finite = [np.ones(2), np.zeros(2)]
+    other = plant_failure(np.linalg.LinAlgError("singular"), finite, 0.25)
+    assert (other.reason, other.error) == ("plant_error", "LinAlgError")
+    assert other.message == "integrating to t = 0.25 s: LinAlgError: singular"
+    left = plant_failure(pcontrol.AssemblyError("no", residual=1.0), finite, 0.25)
+    assert left.reason == "left_workspace"
