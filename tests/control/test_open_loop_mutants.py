@@ -162,3 +162,22 @@ def test_evaluate_is_the_step(seed_robot):
         with pytest.raises(InvalidInputError) as info:
             ctrl.evaluate(t, state, None, np.zeros(0))
         assert info.value.name == "t"
+
+
+def test_sample_times_and_constants_are_checked(seed_robot):
+    samples = np.zeros((2, 3))
+    with pytest.raises(InvalidInputError, match=r"got \(0, 3\)") as info:
+        OpenLoop(seed_robot, np.zeros((0, 3)))
+    assert info.value.received == (0, 3)
+    for times in ([0.0, np.nan], [0.0, 1e151], [0.0]):
+        with pytest.raises(InvalidInputError) as info:
+            OpenLoop(seed_robot, samples, times=times)
+        assert info.value.name == "times"
+    for times in ([1.0, 0.5], [1.0, 1.0]):  # two samples, not strictly increasing
+        with pytest.raises(InvalidInputError, match="strictly increasing") as info:
+            OpenLoop(seed_robot, samples, times=times)
+        assert (info.value.name, info.value.expected) == ("times", "increasing")
+        np.testing.assert_array_equal(info.value.received, times)
+    with pytest.raises(InvalidInputError) as info:
+        OpenLoop(seed_robot, [1e151, 0.0, 0.0])
+    assert info.value.name == "torques"
