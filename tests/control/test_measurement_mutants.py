@@ -16,6 +16,7 @@ def test_overflow_names_the_largest_of_velocity_and_force():
     err = overflow_error("here", np.array([3.0, -4.0]), np.array([0.5, -0.25]), None)
     assert isinstance(err, InvalidInputError)
     assert (err.name, err.received) == ("v", 0.5)
+    assert err.expected == "a measurement at which the law is finite"
     assert str(err).startswith("here: the control law overflows at this measurement")
     assert "max |q| = 4, max |v| = 0.5, max |force| = 0)" in str(err)
     err = overflow_error("there", [1.0], np.array([-2.0, 1.0]), np.array([5.0, -2e3]))
@@ -54,6 +55,8 @@ def test_reference_checks_name_the_bad_part():
         reference_sample(_Samples(bad), 0.5, 2)
     assert (info.value.name, info.value.expected) == ("reference velocity", "finite values")
     assert info.value.t == 0.5
+    assert len(info.value.received) == 3
+    np.testing.assert_array_equal(info.value.received[1], [0.0, np.inf])
     with pytest.raises(InvalidInputError, match="beyond") as info:
         reference_sample(_Samples((np.full(2, 1e151), np.zeros(2), np.zeros(2))), 0.0, 2)
     assert info.value.name == "reference position"
