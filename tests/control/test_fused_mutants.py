@@ -126,6 +126,7 @@ def test_inputs_beyond_the_bound_and_a_bad_reference_velocity(seed_robot):
         (None, (0.0, q, np.full(6, -1e151), None), "v"),
         (None, (0.0, q, v, np.array([0.0, 1e151, 0.0, 0.0])), "force"),
         (Broken(), (0.0, q, v, None), "reference velocity"),
+        (None, (0.0, q, v, np.repeat(np.zeros(3), 2)[::2]), "force"),  # strided, 3 rows
         (None, (1e151, q, v, None), "t"),
         (None, (-1e151, q, v, None), "t"),
     ]
