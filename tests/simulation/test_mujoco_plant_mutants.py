@@ -169,7 +169,7 @@ def test_the_exporters_options_are_passed_on(seed_robot):
     from pcontrol.model.mjcf_export import mjcf_string
 
     options = dict(
-        timestep=2e-3, integrator="Euler", solref=(0.004, 1.0),
+        timestep=2e-3, integrator="Euler", solref=(0.006, 1.0),
         solimp=(0.95, 0.99, 0.001, 0.5, 2.0), joint_limits=False, solver_tolerance=1e-10,
     )  # fmt: skip
     assert MujocoPlant(seed_robot, **options).xml == mjcf_string(seed_robot, **options)
