@@ -4,6 +4,7 @@
 #   scripts/mutation.sh                          core modules changed since main's merge-base
 #   scripts/mutation.sh pcontrol/distribution    a folder, or module files
 #   scripts/mutation.sh --recheck pcontrol/distribution/qp.py
+#   scripts/mutation.sh --recheck-own pcontrol/model/state.py
 #
 # Each run copies the project to $MUTATION_WORK (default mutants/work, git-ignored), limits
 # its [tool.mutmut] to the modules given and their subpackage's tests, and runs
@@ -15,8 +16,9 @@
 #
 # Options: --base REF (changes since REF's merge-base, default main), --recheck (re-run
 # every survivor against the whole selection, not only the tests that called the mutated
-# function), --children N (mutmut workers, default 1). The environment's python is
-# .venv/bin/python unless $PYTHON is set.
+# function), --recheck-own (the same against each module's own test files,
+# tests/<subpackage>/test_<module>*.py: much faster), --children N (mutmut workers,
+# default 1). The environment's python is .venv/bin/python unless $PYTHON is set.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -26,14 +28,16 @@ work=${MUTATION_WORK:-$root/mutants/work}
 timeout=${MUTATION_TIMEOUT:-1800}
 base=main
 recheck=0
+recheck_args=()
 children=1
 paths=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --base) base=$2; shift 2 ;;
     --recheck) recheck=1; shift ;;
+    --recheck-own) recheck=1; recheck_args=(--own-tests); shift ;;
     --children) children=$2; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) paths+=("$1"); shift ;;
   esac
 done
@@ -64,7 +68,7 @@ elif [ "$status" -ne 0 ]; then
 fi
 cd "$root"
 if [ "$recheck" -eq 1 ]; then
-  nice -n 19 "$python" scripts/mutation_tools.py recheck "$work"
+  nice -n 19 "$python" scripts/mutation_tools.py recheck "$work" ${recheck_args[@]+"${recheck_args[@]}"}
 fi
 results=${MUTATION_RESULTS:-$root/mutants/results}
 "$python" scripts/mutation_tools.py save "$work" "$results"

@@ -5,10 +5,11 @@
 ``python scripts/mutation_tools.py prepare WORK MODULE ...``
     A copy of the project in ``WORK`` whose ``[tool.mutmut]`` mutates only ``MODULE ...``
     against their own tests (:data:`TESTS`).
-``python scripts/mutation_tools.py recheck WORK``
+``python scripts/mutation_tools.py recheck WORK [--own-tests]``
     Every surviving mutant re-run against the whole test selection (mutmut runs only the
     tests that called the mutated function, and a session fixture's calls count for the
-    first test that asked for it).
+    first test that asked for it); ``--own-tests``: against the module's own test files
+    (``tests/<subpackage>/test_<module>*.py``) only, much faster.
 ``python scripts/mutation_tools.py save WORK RESULTS``
     A run's verdicts and its survivors' diffs kept in ``RESULTS`` (runs accumulate).
 ``python scripts/mutation_tools.py summary BASE [--list]``
@@ -182,27 +183,52 @@ def listed(section: str) -> set[str]:
     return names
 
 
-def recheck(work: Path, timeout: float) -> None:
+def own_tests(work: Path, module: str) -> list[str]:
+    """The test files of ``module`` in ``work``: ``tests/<subpackage>/test_<module>*.py``.
+
+    With :data:`EXTRA_TESTS`; empty when the module has no test file of its own.
+    """
+    path = Path(module)
+    folder = Path(TESTS[str(path.parent)][0])
+    found = sorted(str(f.relative_to(work)) for f in (work / folder).glob(f"test_{path.stem}*.py"))
+    return found + (EXTRA_TESTS.get(module, []) if found else [])
+
+
+def recheck(work: Path, timeout: float, own: bool = False) -> None:
     """Re-run each survivor against the whole test selection; record the kills.
 
     As mutmut does: the tests are imported once, then one forked process per mutant runs
     them with that mutant active (stopping at the first failure).
+
+    Args:
+        work: The work copy of a run (:func:`prepare`, then ``mutmut run``).
+        timeout: Seconds one mutant's tests may take [s] (then it counts as killed).
+        own: Run each module's survivors against the module's own test files only
+            (:func:`own_tests`; the whole selection for a module without any): much
+            faster on ``tests/model`` (~7,000 tests, 18 s a survivor), at the price of
+            missing a kill by another module's tests.
     """
-    tests = _toml_list(work / "pyproject.toml", "pytest_add_cli_args_test_selection")
+    selection = _toml_list(work / "pyproject.toml", "pytest_add_cli_args_test_selection")
     results = _results(work / "mutants")
-    survivors = [n for codes in results.values() for n, c in codes.items() if c in SURVIVED]
+    survivors = [
+        (module, n) for module, codes in results.items() for n, c in codes.items() if c in SURVIVED
+    ]
     if not survivors:
         return
+    tests_by_module = {
+        module: (own_tests(work, module) if own else []) or selection
+        for module in {m for m, _ in survivors}
+    }
     os.chdir(work / "mutants")
     sys.path.insert(0, os.getcwd())
     sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != ROOT]
     import pytest
     from mutmut.mutation.trampoline import set_mutant_under_test
 
-    args = ["-x", "-q", "-p", "no:cacheprovider", "--rootdir=.", *tests]
-    pytest.main(["--collect-only", "-qq", *args[1:]])
+    options = ["-x", "-q", "-p", "no:cacheprovider", "--rootdir=."]
+    pytest.main(["--collect-only", "-qq", *options[1:], *selection])
 
-    def run(name: str) -> int:
+    def run(name: str, tests: list[str]) -> int:
         pid = os.fork()
         if pid == 0:  # the child: the mutant on, the tests, the verdict as exit status
             devnull = os.open(os.devnull, os.O_WRONLY)
@@ -210,14 +236,15 @@ def recheck(work: Path, timeout: float) -> None:
             os.dup2(devnull, 2)
             set_mutant_under_test(name)
             signal.alarm(int(timeout))
-            os._exit(int(pytest.main(args)))
+            os._exit(int(pytest.main([*options, *tests])))
         return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
 
-    if run("") != 0:
-        sys.exit("mutation: the tests fail without a mutant; recheck stopped")
+    for tests in {tuple(t) for t in tests_by_module.values()}:
+        if run("", list(tests)) != 0:
+            sys.exit(f"mutation: {' '.join(tests)} fail without a mutant; recheck stopped")
     killed = set()
-    for i, name in enumerate(survivors, 1):
-        code = run(name)
+    for i, (module, name) in enumerate(survivors, 1):
+        code = run(name, tests_by_module[module])
         verdict = "killed" if code != 0 else "survived"
         print(f"    [{i}/{len(survivors)}] {name}: {verdict} (recheck)", flush=True)
         if code != 0:
@@ -318,6 +345,9 @@ def main() -> None:
     p = sub.add_parser("recheck")
     p.add_argument("work", type=Path)
     p.add_argument("--timeout", type=float, default=300.0)
+    p.add_argument(
+        "--own-tests", action="store_true", help="each module's own test files only (faster)"
+    )
     p = sub.add_parser("save")
     p.add_argument("work", type=Path)
     p.add_argument("results", type=Path)
@@ -331,7 +361,7 @@ def main() -> None:
     elif args.command == "prepare":
         prepare(args.work, args.modules)
     elif args.command == "recheck":
-        recheck(args.work, args.timeout)
+        recheck(args.work, args.timeout, args.own_tests)
     elif args.command == "save":
         save(args.work, args.results)
     else:
