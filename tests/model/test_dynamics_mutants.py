@@ -80,6 +80,7 @@ def test_overflowing_torques_are_named(state, seed):
         ({"accuracy": -1.0}, "accuracy"),
         ({"max_iterations": 0}, "max_iterations"),
         ({"max_iterations": -3}, "max_iterations"),
+        ({"max_iterations": 10_001}, "max_iterations"),
         ({"baumgarte": (1.0,)}, "baumgarte"),
         ({"baumgarte": (1e7, 1.0)}, "baumgarte"),
     ],
@@ -96,6 +97,7 @@ def test_solver_settings_at_their_bounds_and_negative_gains(seed):
     for kwargs in (
         {"mu": 1.0},
         {"max_iterations": 1},
+        {"max_iterations": 10_000},
         {"baumgarte": (0.0, 0.0)},
         {"baumgarte": (0.5, 0.25)},
     ):

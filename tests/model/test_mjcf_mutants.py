@@ -10,6 +10,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from description_cases import MJCF_TEXT, line_of, replace
 
@@ -132,3 +133,28 @@ def test_errors_are_located(tmp_path, old, new, error, words):
         pcontrol.load_robot(path)
     assert words in str(info.value)
     assert f"{path}:{line_of(text, new)}" in str(info.value)
+
+
+def test_a_connect_without_anchor_is_anchored_at_the_body_origin(tmp_path):
+    # MuJoCo's default anchor is the body's origin: omitting it reads as anchor="0 0 0"
+    robots = []
+    for anchor in ('anchor="0 0 0"', ""):
+        text = replace(MJCF_TEXT, 'body2="distal3" anchor="0.25 0 0"', f'body2="distal3" {anchor}')
+        robots.append(load(tmp_path, text)[0])
+    zero, omitted = robots
+    for frame in ("loop13_anchor1", "loop13_anchor2"):
+        a = zero.model.frames[zero.model.getFrameId(frame)].placement
+        b = omitted.model.frames[omitted.model.getFrameId(frame)].placement
+        np.testing.assert_array_equal(a.homogeneous, b.homogeneous)
+    seed = pcontrol.load_robot("redundant_2dof", format="mjcf").model
+    moved = seed.frames[seed.getFrameId("loop13_anchor1")].placement.translation
+    assert not np.allclose(moved, a.translation)  # the anchor is read, not ignored
+
+
+def test_the_anchor_frames_hang_in_pinocchio_frame_tree():
+    model = pcontrol.load_robot("redundant_2dof", format="mjcf").model
+    for name in ("loop12_anchor1", "loop12_anchor2", "loop13_anchor1", "loop13_anchor2"):
+        frame = model.frames[model.getFrameId(name)]
+        parent = model.frames[frame.parentFrame]
+        assert parent.parentJoint == frame.parentJoint != 0
+        assert parent.type == pin.FrameType.JOINT
