@@ -125,11 +125,11 @@ def _joint_kind(joint: pin.JointModel, name: str) -> tuple[str, tuple[float, ...
     if short in _UNBOUNDED:
         return "hinge", _UNBOUNDED[short], True
     if short == "JointModelRevoluteUnaligned":
-        return "hinge", tuple(np.asarray(joint.axis, dtype=float)), False
+        return "hinge", _unaligned_axis(joint, angular=True), False
     if short == "JointModelPrismaticUnaligned":
-        return "slide", tuple(np.asarray(joint.axis, dtype=float)), False
+        return "slide", _unaligned_axis(joint, angular=False), False
     if short == "JointModelRevoluteUnboundedUnaligned":
-        return "hinge", tuple(np.asarray(joint.axis, dtype=float)), True
+        return "hinge", _unaligned_axis(joint, angular=True), True
     raise InvalidInputError(
         f"joint {name!r} is a {short}: the MJCF export writes revolute, prismatic and "
         "unbounded revolute joints (any axis) only",
@@ -137,6 +137,21 @@ def _joint_kind(joint: pin.JointModel, name: str) -> tuple[str, tuple[float, ...
         expected="revolute, prismatic or unbounded revolute",
         received=short,
     )
+
+
+def _unaligned_axis(joint: pin.JointModel, angular: bool) -> tuple[float, ...]:
+    """An unaligned joint's axis (3,), from its motion subspace S (6,) at q = neutral.
+
+    The model's joints are Pinocchio's generic ``JointModel``, which has no ``axis`` (nor
+    has the unbounded unaligned revolute itself): S's angular (revolute) or linear
+    (prismatic) half is the axis in the joint frame, constant in q.
+    """
+    data = joint.createData()
+    q = np.zeros(joint.nq)
+    q[0] = 1.0 if joint.nq == 2 else 0.0  # (cos, sin) of an unbounded revolute
+    joint.calc(data, q)
+    motion = np.asarray(data.S, dtype=float).reshape(6)
+    return tuple(float(a) for a in (motion[3:] if angular else motion[:3]))
 
 
 def _body_names(model: pin.Model) -> list[str]:

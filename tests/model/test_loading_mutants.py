@@ -146,3 +146,44 @@ def test_a_massless_robot_is_refused(tmp_path):
         warnings.simplefilter("ignore")
         robot = pcontrol.load_robot(path, allow_nonphysical=True)
     assert robot.n == 6
+
+
+GRAVITY = '<pcontrol:gravity xyz="0 0 -9.81"/>'
+HUGE_GRAVITY = '<pcontrol:gravity xyz="0 0 -9.81e8"/>'
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "element"),
+    [
+        # the robot refuses the file's gravity: located at <pcontrol:gravity>
+        (GRAVITY, HUGE_GRAVITY, "<pcontrol:gravity"),
+        # ... the file's reference: at <pcontrol:reference> (the file also gives gravity)
+        ('amplitude="0.2 0.2"', 'amplitude="1e9 0.2"', "<pcontrol:reference"),
+        # ... the file's home: the loops do not close there
+        ('name="theta1" position="1.0"', 'name="theta1" position="2.9"', "<pcontrol:home"),
+    ],
+    ids=["gravity", "reference", "home"],
+)
+def test_the_line_of_each_specification(tmp_path, old, new, element):
+    path = tmp_path / "seed.urdf"
+    text = replace(URDF_TEXT, old, new)
+    path.write_text(text)
+    with pytest.raises(pcontrol.errors.PControlError) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    line = line_of(text, element)
+    assert str(err).startswith(f"{path}:{line}: ")
+    assert (err.path, err.line) == (str(path), line)
+
+
+def test_an_error_naming_its_file_is_left_as_it_is(tmp_path):
+    # the robot's own message already names the file and no line applies
+    path = tmp_path / "seed.urdf"
+    text = replace(URDF_TEXT, 'joints="theta1 theta2"', 'joints="theta1 theta1"')
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    assert str(err).startswith("robot 'redundant_2dof' (")
+    assert getattr(err, "line", None) is None
+    assert "line" not in err.context

@@ -106,3 +106,98 @@ def test_write_mjcf_errors(seed, tmp_path):
     assert err.path == str(target)
     assert err.reason
     assert str(err).startswith(f"cannot write {target}: {err.reason}")
+
+
+def _chain():
+    """A hand-built tree: every joint kind the export writes, bodies named three ways."""
+    model = pin.Model()
+    model.addBodyFrame("world", 0, pin.SE3.Identity(), 0)  # MuJoCo's world is reserved
+    axes = {
+        "hinge_x": pin.JointModelRX(),
+        "slide_y": pin.JointModelPY(),
+        "spin_z": pin.JointModelRUBZ(),
+        "hinge_any": pin.JointModelRevoluteUnaligned(np.array([0.6, 0.8, 0.0])),
+        "slide_any": pin.JointModelPrismaticUnaligned(np.array([0.0, 0.6, 0.8])),
+        "spin_any": pin.JointModelRevoluteUnboundedUnaligned(),  # axis x: not settable
+    }
+    parent = 0
+    bodies = {
+        "hinge_x": "arm",
+        "slide_y": "slide_any",  # a body named like a later joint
+        "spin_z": None,  # no body frame: <joint>_body
+        "hinge_any": "arm",  # a name already used: <joint>_body
+    }
+    for name, joint in axes.items():
+        jid = model.addJoint(parent, joint, pin.SE3.Identity(), name)
+        if name == "slide_any":  # the body named "slide_any" came first
+            assert model.existFrame("slide_any")
+        frame = model.addJointFrame(jid, -1)
+        body = bodies.get(name, f"link_{name}")
+        if body is not None:
+            model.addBodyFrame(body, jid, pin.SE3.Identity(), frame)
+        parent = jid
+    # a body frame on a joint but under another body frame is not the joint's body
+    model.addBodyFrame("offset", 6, pin.SE3.Identity(), model.getFrameId("link_spin_any"))
+    return model
+
+
+def test_every_joint_kind_and_body_name():
+    from types import SimpleNamespace
+
+    joints = mjcf_joints(SimpleNamespace(model=_chain()))
+    expected = [
+        ("hinge_x", "hinge", (1.0, 0.0, 0.0), False, "arm"),
+        ("slide_y", "slide", (0.0, 1.0, 0.0), False, "slide_any"),
+        ("spin_z", "hinge", (0.0, 0.0, 1.0), True, "spin_z_body"),
+        ("hinge_any", "hinge", (0.6, 0.8, 0.0), False, "hinge_any_body"),
+        ("slide_any", "slide", (0.0, 0.6, 0.8), False, "link_slide_any"),
+        ("spin_any", "hinge", (1.0, 0.0, 0.0), True, "link_spin_any"),
+    ]
+    assert [tuple(j) for j in joints] == expected
+    assert all(type(j.unbounded) is bool for j in joints)
+    assert all(type(a) is float for j in joints for a in j.axis)
+
+
+def test_a_joint_kind_the_export_cannot_write():
+    from types import SimpleNamespace
+
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
+    with pytest.raises(InvalidInputError, match="joint 'ball' is a JointModelSpherical") as info:
+        mjcf_joints(SimpleNamespace(model=model))
+    err = info.value
+    assert (err.name, err.received) == ("joint", "JointModelSpherical")
+    assert err.expected == "revolute, prismatic or unbounded revolute"
+
+
+def test_the_default_solver_tolerance(seed):
+    option = etree.fromstring(mjcf_string(seed).encode()).find("option")
+    assert float(option.get("tolerance")) == 1e-12
+
+
+def test_unaligned_urdf_axes_are_exported():
+    # Pinocchio's URDF reader makes the unaligned joints of axes off x, y and z; the export
+    # gives MuJoCo the URDF's axes (it raised AttributeError: JointModel has no axis)
+    from types import SimpleNamespace
+
+    joints = "".join(
+        f'<joint name="{n}" type="{t}"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        f'<axis xyz="{a}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        for i, (n, t, a) in enumerate(
+            [
+                ("r", "revolute", "0 0.6 0.8"),
+                ("p", "prismatic", "0.8 0 0.6"),
+                ("c", "continuous", "0.6 0.8 0"),
+            ]
+        )
+    )
+    links = "".join(f'<link name="l{i}"/>' for i in range(4))
+    model = pin.buildModelFromXML(f'<robot name="axes">{links}{joints}</robot>')
+    written = {
+        j.name: (j.kind, j.axis, j.unbounded) for j in mjcf_joints(SimpleNamespace(model=model))
+    }
+    assert written == {
+        "r": ("hinge", pytest.approx((0.0, 0.6, 0.8), abs=1e-15), False),
+        "p": ("slide", pytest.approx((0.8, 0.0, 0.6), abs=1e-15), False),
+        "c": ("hinge", pytest.approx((0.6, 0.8, 0.0), abs=1e-15), True),
+    }
