@@ -7,6 +7,7 @@ joints and reference; and errors located at their element's line.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -158,3 +159,26 @@ def test_the_anchor_frames_hang_in_pinocchio_frame_tree():
         parent = model.frames[frame.parentFrame]
         assert parent.parentJoint == frame.parentJoint != 0
         assert parent.type == pin.FrameType.JOINT
+
+
+KEY = re.search(r'<key name="home" qpos="[^"]*"', MJCF_TEXT).group(0)
+
+
+def test_pinocchio_refusals_are_located(tmp_path):
+    # Pinocchio refuses a connect without body1: no line of ours, no keyframe note
+    text = replace(MJCF_TEXT, 'body1="distal1" body2="distal2"', 'body2="distal2"')
+    with pytest.raises(RobotDescriptionError, match="Pinocchio cannot read") as info:
+        load(tmp_path, text)
+    err = info.value
+    assert (err.line, err.native) == (None, ())
+    assert str(err).startswith(f"{tmp_path / 'robot.xml'}: ")
+    assert "<key qpos>" not in str(err)
+    assert not str(err).endswith("None")
+    # ... and a home keyframe of the wrong size: at the key, with the note
+    short = KEY.rsplit(" ", 1)[0] + '"'
+    text = replace(MJCF_TEXT, KEY, short)
+    with pytest.raises(RobotDescriptionError, match="Keyframe size") as info:
+        load(tmp_path, text)
+    err = info.value
+    assert err.line == line_of(text, short)
+    assert str(err).endswith("(<key qpos> needs one number per position coordinate)")
