@@ -182,3 +182,18 @@ def test_pinocchio_refusals_are_located(tmp_path):
     err = info.value
     assert err.line == line_of(text, short)
     assert str(err).endswith("(<key qpos> needs one number per position coordinate)")
+
+
+def test_custom_entries_after_a_foreign_one_are_checked(tmp_path):
+    text = replace(
+        MJCF_TEXT,
+        "<custom>",
+        '<custom>\n    <numeric name="someone_else" data="1"/>\n'
+        '    <numeric name="pcontrol:typo" data="1"/>',
+    )
+    with pytest.raises(RobotDescriptionError, match="unknown pcontrol custom entry") as info:
+        load(tmp_path, text)
+    err = info.value
+    assert err.name == "pcontrol:typo"
+    assert err.valid == pcontrol.model.mjcf.CUSTOM_NAMES
+    assert err.line == line_of(text, 'name="pcontrol:typo"')

@@ -139,3 +139,23 @@ def test_sample_refusals():
     with pytest.raises(InvalidInputError, match=r"pose sample 1 is rotated by 3\.05 rad") as info:
         PoseTrajectory.from_samples([0.0, 1.0], [base, turned])
     assert info.value.name == "poses"
+
+
+def test_from_samples_refusals():
+    with pytest.raises(InvalidInputError) as info:
+        PoseTrajectory.from_samples([0.0, 1.0], pin.SE3.Identity())
+    err = info.value
+    assert (err.name, err.expected, err.received) == ("poses", "a list of poses", "SE3")
+    assert str(err).startswith("poses must be a list of N poses, got SE3 ")
+    with pytest.raises(InvalidInputError) as info:
+        PoseTrajectory.from_samples([], [])
+    err = info.value
+    assert (err.name, err.expected, err.received) == ("poses", "N >= 2", 0)
+    # a rotation beyond 3 rad from the first sample, about each axis in turn
+    for axis in np.eye(3):
+        far = pin.SE3(pin.exp3(3.05 * axis), np.zeros(3))
+        with pytest.raises(InvalidInputError, match=r"rotated by 3\.05 rad") as info:
+            PoseTrajectory.from_samples([0.0, 1.0], [pin.SE3.Identity(), far])
+        err = info.value
+        assert (err.name, err.expected) == ("poses", "<= 3.0 rad")
+        assert err.received == pytest.approx(3.05, abs=1e-12)

@@ -198,3 +198,19 @@ def test_a_singular_parametrisation_is_refused(seed, state, monkeypatch):
         seed.singularity.error,
     )
     assert str(err).startswith("redundant_2dof: A_d is exactly singular at this configuration")
+
+
+def test_overflowing_results_name_the_state_and_the_quantity(seed):
+    fast = seed.reduced_state([1.05, 1.95], [1e5, -1e5])
+    n_p = 10 * (seed.model.nbodies - 1) + seed.n
+    for call, what in (
+        (lambda s: s.J_dot_times(np.full(seed.m, 1e308)), "Jdot w (w too large)"),
+        (lambda s: s.reduced_torque(np.full(seed.n_a, 1e308)), "u = J_a^T tau_a (tau_a too large)"),
+        (lambda s: s.multipliers(np.full(seed.n, 1e308)), "lambda (tau too large)"),
+        (lambda s: s.reduced_inertia(np.full(n_p, 1e308)), "M_bar(p)"),
+    ):
+        with np.errstate(all="ignore"), pytest.raises(InvalidInputError) as info:
+            call(fast)
+        err = info.value
+        assert (err.name, err.expected) == ("state", f"a finite {what}")
+        assert str(err).startswith(f"redundant_2dof: {what} is not finite at this state")
