@@ -7,6 +7,8 @@ errors.
 
 from __future__ import annotations
 
+import warnings
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -201,3 +203,44 @@ def test_unaligned_urdf_axes_are_exported():
         "p": ("slide", pytest.approx((0.8, 0.0, 0.6), abs=1e-15), False),
         "c": ("hinge", pytest.approx((0.6, 0.8, 0.0), abs=1e-15), True),
     }
+
+
+def _unbounded_seed(tmp_path):
+    """The seed robot with phi3 an unbounded revolute (q = (cos, sin)), home left to pcontrol."""
+    from description_cases import URDF_TEXT, replace
+
+    text = replace(
+        URDF_TEXT, '<joint name="phi3" type="revolute">', '<joint name="phi3" type="continuous">'
+    )
+    text = replace(text, '<pcontrol:joint name="phi3" position="1.3868"/>', "")
+    path = tmp_path / "unbounded.urdf"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pcontrol.errors.AssemblyModeWarning)
+        return pcontrol.load_robot(path)
+
+
+@pytest.mark.parametrize("name", ["unbounded", "dual_arm"])
+def test_sites_at_qpos0_and_at_the_home_key(name, tmp_path):
+    # MuJoCo's placement of every site, at qpos0 (the joints' ref) and at the home key,
+    # against Pinocchio's at home: unbounded joints' angles, sites' rotated frames
+    robot = _unbounded_seed(tmp_path) if name == "unbounded" else pcontrol.load_robot(name)
+    if name == "unbounded":
+        assert any(j.unbounded for j in mjcf_joints(robot))
+    model = mujoco.MjModel.from_xml_string(mjcf_string(robot))
+    sites = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, i) for i in range(model.nsite)}
+    operational = {f.name for f in robot.model.frames if f.type == pin.FrameType.OP_FRAME}
+    assert operational <= sites  # every operational frame is a site
+    pdata = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, pdata, robot.home)
+    for qpos in (model.qpos0, model.key_qpos[0]):
+        data = mujoco.MjData(model)
+        data.qpos[:] = qpos
+        mujoco.mj_kinematics(model, data)
+        for i in range(model.nsite):
+            frame = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, i)
+            if robot.model.existFrame(frame):
+                placement = pdata.oMf[robot.model.getFrameId(frame)]
+                np.testing.assert_allclose(data.site_xpos[i], placement.translation, atol=1e-12)
+                xmat = data.site_xmat[i].reshape(3, 3)
+                np.testing.assert_allclose(xmat, placement.rotation, atol=1e-12)
