@@ -7,13 +7,16 @@ of starts), the error when nothing closes, and the signs the warning reports.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pinocchio as pin
 import pytest
+from description_cases import URDF_TEXT
 
 import pcontrol
 from pcontrol import LoopClosure
-from pcontrol.errors import LoopClosureError
+from pcontrol.errors import AssemblyModeWarning, LoopClosureError
 from pcontrol.model.default_home import DefaultHome, _starts, assembly_mode_text, default_home
 
 AXES = {"x": 0, "y": 1, "z": 2}
@@ -127,3 +130,23 @@ class _AtHome:
 
     def residual(self, q):
         return self._robot.residual(q)
+
+
+def test_the_assembly_mode_names_every_one_dof_dependent_joint(tmp_path):
+    # phi1 unbounded (two coordinates): no sign for it, but for every dependent joint after it
+    text = URDF_TEXT.replace(
+        '<joint name="phi1" type="revolute">', '<joint name="phi1" type="continuous">'
+    )
+    text = re.sub(r"<pcontrol:home>.*</pcontrol:home>", "", text, flags=re.S)
+    path = tmp_path / "unbounded.urdf"
+    path.write_text(text)
+    with pytest.warns(AssemblyModeWarning) as record:
+        robot = pcontrol.load_robot(path)
+    message = str(record[0].message)
+    signs = message.split("signs of the dependent joints (elbows): ")[1].split(".")[0]
+    model = robot.model
+    expected = []
+    for name in ("phi2", "theta3", "phi3"):
+        angle = robot.home[model.idx_qs[model.getJointId(name)]]
+        expected.append(f"{name} {'+' if np.sin(angle) >= 0 else '-'}")
+    assert signs == ", ".join(expected)

@@ -61,6 +61,7 @@ def test_the_planar_view_of_a_frame(seed):
     err = info.value
     assert (err.name, err.expected) == ("plane", "frame z along the plane normal")
     assert err.received == pytest.approx(np.cos(0.2))
+    assert "of 0.2 rad with the plane's normal" in str(err)  # the tilt, arccos(R[2, 2])
     with pytest.raises(InvalidInputError) as info:
         task.pose("placement")
     assert info.value.name == "placement"
@@ -116,3 +117,12 @@ def test_trajectory_refusals(seed):
     assert ok.size == 2
     sample = ok(0.0)
     np.testing.assert_allclose(sample.position, seed.home[seed.qidx_i], atol=1e-9)
+
+
+def test_from_samples_names_itself_in_an_unknown_option(seed):
+    home = seed.frame_placement(seed.home, "end_effector")
+    with pytest.raises(
+        InvalidInputError, match=r"TaskSpaceTrajectory\.from_samples: unknown"
+    ) as info:
+        TaskSpaceTrajectory.from_samples(seed, "end_effector", [0.0, 1.0], [home, home], bogus=1)
+    assert info.value.name == "bogus"

@@ -167,3 +167,31 @@ def test_the_composed_text(tmp_path):
     assert pcontrol.load_robot(copy).n == pcontrol.load_robot(main).n
     with pytest.raises(RobotDescriptionError):
         composed_urdf_text(tmp_path / "missing.urdf")
+
+
+def test_the_composed_text_passes_its_options_on(tmp_path):
+    # a non-physical inertia (triangle inequality broken): refused unless allowed
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(
+        replace(
+            URDF_TEXT,
+            'iyy="0.0015625" iyz="0" izz="0.0015625"',
+            'iyy="0.0015625" iyz="0" izz="0.01"',
+        )
+    )
+    with pytest.raises(RobotDescriptionError, match="triangle inequality"):
+        composed_urdf_text(bad)
+    assert "<robot" in composed_urdf_text(bad, allow_nonphysical=True)
+    # an include outside the main file's folder: allowed by include_roots
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "extra.urdf").write_text(EXTRA)
+    (tmp_path / "main").mkdir()
+    main = tmp_path / "main" / "main.urdf"
+    include = '<pcontrol:include file="../parts/extra.urdf" prefix="x_" parent="base"/>'
+    main.write_text(
+        replace(URDF_TEXT, "<pcontrol:closed_chain>", "<pcontrol:closed_chain>\n    " + include)
+    )
+    with pytest.raises(RobotDescriptionError):
+        composed_urdf_text(main)
+    text = composed_urdf_text(main, include_roots=[tmp_path / "parts"])
+    assert "x_SECRET_root" in text
