@@ -197,3 +197,147 @@ def test_custom_entries_after_a_foreign_one_are_checked(tmp_path):
     assert err.name == "pcontrol:typo"
     assert err.valid == pcontrol.model.mjcf.CUSTOM_NAMES
     assert err.line == line_of(text, 'name="pcontrol:typo"')
+
+
+JOINTS = ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
+BODIES = ["base", "proximal1", "distal1", "proximal2", "distal2", "proximal3", "distal3"]
+
+
+def refused(tmp_path, text, error=RobotDescriptionError, **kwargs):
+    with pytest.raises(error) as info:
+        load(tmp_path, text, **kwargs)
+    return info.value
+
+
+def test_the_names_an_error_lists(tmp_path):
+    # a joint's name is not a body's: the connect's bodies are looked up among the bodies
+    err = refused(
+        tmp_path, replace(MJCF_TEXT, 'body2="distal3"', 'body2="theta3"'), UnknownNameError
+    )
+    assert (err.kind, err.name, list(err.valid)) == ("body", "theta3", BODIES)
+    motor = '<motor name="motor3" joint="nothing" gear="1"/>'
+    err = refused(tmp_path, replace(MJCF_TEXT, MOTOR3, motor), UnknownNameError)
+    assert (err.name, tuple(err.valid)) == ("nothing", JOINTS)
+    text = replace(MJCF_TEXT, 'data="theta1 theta2"', 'data="theta1 nothing"')
+    assert tuple(refused(tmp_path, text, UnknownNameError).valid) == JOINTS
+    err = refused(tmp_path, replace(MJCF_TEXT, MOTOR3, MOTOR3.replace("theta3", "theta2")))
+    assert err.joint == "theta2"
+
+
+def test_force_limits_follow_autolimits(tmp_path):
+    # forcelimited="auto" (the default) with autolimits on: the range is a limit
+    text = replace(MJCF_TEXT, MOTOR2, '<motor name="motor2" joint="theta2" forcerange="-0.5 2"/>')
+    robot, _ = load(tmp_path, text)
+    np.testing.assert_array_equal(robot.torque_upper, [1.0, 2.0, 1.0])
+
+
+def test_no_motor_is_located(tmp_path):
+    motors = MJCF_TEXT[MJCF_TEXT.index("  <actuator>") : MJCF_TEXT.index("</actuator>") + 11]
+    text = replace(MJCF_TEXT, motors, "  <actuator>\n  </actuator>")
+    err = refused(tmp_path, text)
+    assert "no <actuator><motor" in str(err)
+    assert err.line == line_of(text, "<actuator>")
+    text = replace(MJCF_TEXT, motors, "")
+    assert refused(tmp_path, text).line == line_of(text, "<mujoco")
+
+
+def test_the_home_key_and_what_is_located_at_it(tmp_path):
+    robot, path = load(tmp_path, MJCF_TEXT)
+    assert robot.source == str(path)
+    home = robot.home
+    # another key with positions is not the home
+    other = '<key name="other" qpos="0 0 0 0 0 0"/>'
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, KEY, f"{other}\n    {KEY}"))
+    np.testing.assert_array_equal(robot.home, home)
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, KEY, f"{KEY}/>\n    {other[:-2]}"))
+    np.testing.assert_array_equal(robot.home, home)
+    # a home from which the loops do not close: located at the key
+    far = KEY.replace('qpos="1.0 ', 'qpos="2.9 ')
+    text = replace(MJCF_TEXT, KEY, far)
+    err = refused(tmp_path, text, pcontrol.errors.PControlError)
+    assert err.line == line_of(text, far)
+
+
+def test_the_custom_entries_and_their_lines(tmp_path):
+    # a foreign <text> entry is not the independent joints
+    text = replace(MJCF_TEXT, "<custom>", '<custom>\n    <text name="note" data="hello"/>')
+    robot, _ = load(tmp_path, text)
+    assert robot.independent_joints == ("theta1", "theta2")
+    # independent joints that do not parametrise the loops: at their entry
+    text = replace(MJCF_TEXT, 'body2="distal2" anchor="0.25 0 0"', 'body2="distal2" anchor="0 0 0"')
+    err = refused(tmp_path, text)
+    assert err.line == line_of(text, 'name="pcontrol:independent"')
+    # a reference amplitude without its frequency: the file and the entry's line
+    entry = '<numeric name="pcontrol:reference_frequency" data="5 8"/>'
+    text = replace(MJCF_TEXT, entry, "")
+    path = tmp_path / "robot.xml"
+    err = refused(tmp_path, text)
+    assert (err.path, err.line) == (str(path), line_of(text, "pcontrol:reference_amplitude"))
+
+
+def test_included_files_get_the_loaders_options(tmp_path):
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "main").mkdir()
+    part = tmp_path / "parts" / "part.xml"
+    part.write_text(
+        '<mujoco>\n  <body name="extra">\n'
+        '    <inertial pos="0 0 0" mass="0.5" diaginertia="1e-6 1e-6 1"/>\n'
+        "  </body>\n</mujoco>\n"
+    )
+    main = tmp_path / "main" / "robot.xml"
+    include = '<body name="base">\n      <include file="../parts/part.xml"/>'
+    main.write_text(replace(MJCF_TEXT, '<body name="base">', include))
+    with pytest.raises(RobotDescriptionError, match="resolves outside"):
+        pcontrol.load_robot(main, allow_nonphysical=True)
+    roots = [tmp_path / "parts"]
+    with pytest.raises(RobotDescriptionError) as info:  # not physical
+        pcontrol.load_robot(main, include_roots=roots)
+    err = info.value
+    # an included file is never quoted: no body name, no detail
+    assert "not physically consistent" in str(err)
+    assert "extra" not in str(err)
+    assert err.body is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AssemblyModeWarning)
+        robot = pcontrol.load_robot(main, include_roots=roots, allow_nonphysical=True)
+    assert robot.model.existFrame("extra")
+
+
+def test_the_negative_number_note(tmp_path):
+    note = "so allow_nonphysical does not apply"
+    text = replace(MJCF_TEXT, 'mass="0.3"', 'mass="-0.3"')
+    assert note in str(refused(tmp_path, text))
+    text = replace(
+        MJCF_TEXT, MOTOR3, '<motor name="motor3" joint="theta3" gear="1" ctrlrange="1 -1"/>'
+    )
+    assert note not in str(refused(tmp_path, text))
+
+
+def test_ranges_wide_or_empty_and_missing_attributes(tmp_path):
+    # torque ranges are not magnitude-checked (1e9 is a limit), and may be a single value
+    wide = '<motor name="motor3" joint="theta3" forcelimited="true" forcerange="-1e9 1e9"/>'
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, MOTOR3, wide))
+    assert (robot.torque_lower[2], robot.torque_upper[2]) == (-1e9, 1e9)
+    wide = '<motor name="motor3" joint="theta3" gear="2" ctrlrange="-1e9 1e9"/>'
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, MOTOR3, wide))
+    assert (robot.torque_lower[2], robot.torque_upper[2]) == (-2e9, 2e9)
+    single = '<motor name="motor3" joint="theta3" gear="1" ctrlrange="0.5 0.5"/>'
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, MOTOR3, single))
+    assert (robot.torque_lower[2], robot.torque_upper[2]) == (0.5, 0.5)
+    for old, new in (
+        (MOTOR3, '<motor name="motor3" gear="1" ctrlrange="-1 1"/>'),
+        (
+            '<text name="pcontrol:independent" data="theta1 theta2"/>',
+            '<text name="pcontrol:independent"/>',
+        ),
+    ):
+        text = replace(MJCF_TEXT, old, new)
+        err = refused(tmp_path, text)
+        assert "needs the attribute" in str(err)
+        assert err.line == line_of(text, new)
+
+
+def test_checks_go_on_after_a_processing_instruction(tmp_path):
+    inverted = MOTOR3.replace('ctrlrange="-1 1"', 'ctrlrange="1 -1"')
+    text = replace(MJCF_TEXT, MOTOR3, "<?note x?>" + inverted)
+    assert "lower bound above its upper one" in str(refused(tmp_path, text))
