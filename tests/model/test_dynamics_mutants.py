@@ -68,6 +68,8 @@ def test_overflowing_torques_are_named(state, seed):
     assert err.name == "tau"
     assert str(err).startswith("redundant_2dof: pin.constraintDynamics: ")
     assert set(err.received) <= {"q_ddot", "multipliers", "constraint_force", "raw_multipliers"}
+    # each bad output shown by its (non-finite) values
+    assert all(any(w in v for w in ("inf", "nan", "finite")) for v in err.received.values())
 
 
 @pytest.mark.parametrize(

@@ -79,6 +79,14 @@ def test_redaction_hides_included_values_longest_first(tmp_path):
     text = "abcdef abcd ab mainbot"
     assert provenance.redact(text, root) == "<included> <included> ab mainbot"
     assert provenance.included == (hidden,)
+    # longest first, not in reverse alphabetical order ("xyz" would cut "axyzb"); three
+    # characters are enough to be hidden
+    other = etree.fromstring(
+        '<robot><link name="xyz"/><link name="axyzb"/><link name="ab3"/></robot>'
+    )
+    for link in other.findall("link"):
+        provenance.mark(link, hidden)
+    assert provenance.redact("axyzb xyz ab3 ab", other) == "<included> <included> <included> ab"
     provenance.strip(root)
     assert all(not el.attrib.get(includes._MARK) for el in root.iter())
 

@@ -213,3 +213,14 @@ def test_model_problems_on_small_models():
     limits = pin.Model(model)
     limits.effortLimit = np.array([np.nan, 1.0])
     assert model_problems(limits) == [("effortLimit", "NaN")]
+
+
+def test_dynamic_parameters_read_the_symmetric_part():
+    # an antisymmetric part of J carries no parameter; stacked (..., 4, 4) as a single one
+    rng = np.random.default_rng(7)
+    pi = rng.normal(size=(2, 10))
+    skew = rng.normal(size=(2, 4, 4))
+    skew -= np.swapaxes(skew, -1, -2)
+    J = np.stack([pseudo_inertia(p) for p in pi]) + skew
+    np.testing.assert_allclose(dynamic_parameters(J), pi, atol=1e-12)
+    np.testing.assert_allclose(dynamic_parameters(J[1]), pi[1], atol=1e-12)

@@ -123,3 +123,18 @@ def test_numbers_and_attributes(tmp_path):
         check_attributes(ns, (), source)
     assert info.value.name == "odd"
     assert "none" in str(info.value)
+
+
+def test_the_reason_of_an_os_error():
+    import errno
+
+    from pcontrol.model.xmltools import _os_reason
+
+    assert (
+        _os_reason(OSError(errno.EACCES, "Permission denied"))
+        == "cannot be read: Permission denied"
+    )
+    assert _os_reason(OSError("disk on fire")) == "cannot be read: disk on fire"
+    assert _os_reason(OSError(errno.ENAMETOOLONG, "File name too long")).endswith(
+        "too long for the file system"
+    )
