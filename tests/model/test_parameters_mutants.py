@@ -194,3 +194,16 @@ def test_consistency_and_its_errors(seed):
     with pytest.raises(InvalidInputError) as info:
         model_parameters("model")
     assert (info.value.name, info.value.expected) == ("model", "a pinocchio.Model")
+
+
+def test_scales_bounds(seed):
+    p = model_parameters(seed.model)
+    parameter_scales(seed.model, p, floor=1.0)
+    with pytest.raises(InvalidInputError) as info:
+        parameter_scales(seed.model, p, floor=1.5)
+    assert info.value.name == "floor"
+    huge = p.copy()
+    huge[3] = -1e200
+    with pytest.raises(InvalidInputError) as info:
+        parameter_scales(seed.model, huge)
+    assert info.value.received == 1e200
