@@ -126,3 +126,58 @@ def test_from_samples_names_itself_in_an_unknown_option(seed):
     ) as info:
         TaskSpaceTrajectory.from_samples(seed, "end_effector", [0.0, 1.0], [home, home], bogus=1)
     assert info.value.name == "bogus"
+
+
+def test_the_planar_angle_error_is_wrapped():
+    robot = pcontrol.load_robot("3rrr")
+    task = TaskSpace(robot, "platform", plane="xy", components="pose")
+    data = robot.model.createData()
+    pin.computeJointJacobians(robot.model, data, robot.home)
+    pin.updateFramePlacements(robot.model, data)
+    pose = task.pose(data.oMf[task.frame_id])
+    for offset in (0.1, -0.1):
+        target = pose + np.array([0.0, 0.0, 2.0 * np.pi - offset])
+        e, _ = task.error(data, target)
+        assert e[2] == pytest.approx(offset, abs=1e-12)  # not offset - 2 pi
+
+
+def test_refused_targets_and_failed_instants(seed):
+    hold_home = hold(seed)
+
+    def as_list(t):
+        return list(hold_home(t))
+
+    for target, received in ((as_list, "list"), (lambda t: hold_home(t)[:2], "tuple")):
+        trajectory = TaskSpaceTrajectory(seed, "end_effector", target, plane="xy")
+        with pytest.raises(InvalidInputError) as info:
+            trajectory(0.0)
+        err = info.value
+        assert (err.name, err.expected, err.received) == (
+            "target",
+            "(pose, velocity, acceleration)",
+            received,
+        )
+        assert str(err).startswith(
+            f"the target at t = 0 s must give (pose, velocity, acceleration), got {received} "
+        )
+    far = TaskSpaceTrajectory(
+        seed, "end_effector", lambda t: (np.array([5.0, 5.0]), np.zeros(2), np.zeros(2)), plane="xy"
+    )
+    with pytest.raises(pcontrol.errors.AssemblyError, match="unreachable") as info:
+        far(0.0)
+    err = info.value
+    assert err.t == 0.0
+    assert isinstance(err.iterations, int)
+    assert 0 < err.iterations <= 50
+    assert err.residual > 1.0
+    assert err.q.shape == (seed.nq,)
+
+
+def test_a_singular_task_is_refused(seed):
+    # the base's frame does not move: its task Jacobian is zero
+    trajectory = TaskSpaceTrajectory(seed, "base", hold(seed, "base"), plane="xy")
+    with pytest.raises(pcontrol.errors.SingularConfigurationError) as info:
+        trajectory(0.0)
+    err = info.value
+    assert (err.kind, err.threshold, err.t) == ("task", seed.singularity.error, 0.0)
+    assert err.condition > seed.singularity.error
