@@ -159,3 +159,16 @@ def test_from_samples_refusals():
         err = info.value
         assert (err.name, err.expected) == ("poses", "<= 3.0 rad")
         assert err.received == pytest.approx(3.05, abs=1e-12)
+
+
+def test_coordinates_of_the_wrong_size_are_named():
+    class Short:
+        size = 6
+
+        def __call__(self, t):
+            return np.zeros(5), np.zeros(6), np.zeros(6)
+
+    trajectory = PoseTrajectory(pin.SE3.Identity(), Short())
+    with pytest.raises(InvalidInputError) as info:
+        trajectory(0.0)
+    assert info.value.name == "pose coordinates"

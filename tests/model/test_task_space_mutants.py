@@ -181,3 +181,13 @@ def test_a_singular_task_is_refused(seed):
     err = info.value
     assert (err.kind, err.threshold, err.t) == ("task", seed.singularity.error, 0.0)
     assert err.condition > seed.singularity.error
+
+
+def test_the_cache_is_reset_when_full(seed, monkeypatch):
+    from pcontrol.model import task_space
+
+    monkeypatch.setattr(task_space, "_MAX_STEPS", 3)
+    trajectory = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy")
+    for t in (0.0, 0.01, 0.02, 0.03, 0.04):
+        np.testing.assert_allclose(trajectory(t).position, seed.home[seed.qidx_i], atol=1e-9)
+    assert len(trajectory._times) <= 3
