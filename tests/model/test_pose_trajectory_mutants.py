@@ -172,3 +172,16 @@ def test_coordinates_of_the_wrong_size_are_named():
     with pytest.raises(InvalidInputError) as info:
         trajectory(0.0)
     assert info.value.name == "pose coordinates"
+
+
+def test_as_se3_shapes():
+    with pytest.raises(InvalidInputError) as info:
+        as_se3((np.zeros((3, 1)), np.eye(3)), "pose")
+    assert info.value.name == "pose"
+    with pytest.raises(InvalidInputError) as info:
+        as_se3((np.zeros(3), np.eye(2)), "pose")
+    err = info.value
+    assert (err.name, err.received) == ("pose", "shapes (3,) and (2, 2)")
+    with pytest.raises(InvalidInputError) as info:
+        as_se3((np.zeros(3), np.zeros(3)), "pose")
+    assert info.value.name == "pose"

@@ -191,3 +191,44 @@ def test_the_cache_is_reset_when_full(seed, monkeypatch):
     for t in (0.0, 0.01, 0.02, 0.03, 0.04):
         np.testing.assert_allclose(trajectory(t).position, seed.home[seed.qidx_i], atol=1e-9)
     assert len(trajectory._times) <= 3
+
+
+def test_solving_counts_newton_iterations_and_refuses_far_instants(seed, monkeypatch):
+    from pcontrol.model import task_space
+
+    trajectory = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy", guess=seed.home)
+    first = trajectory.solve(0.0)
+    assert first.iterations == 0  # the guess is the home pose, which realises the target
+    assert trajectory.solve(0.0) is trajectory.solve(0.0)
+    monkeypatch.setattr(task_space, "_MAX_STEPS", 3)
+    with pytest.raises(InvalidInputError) as info:
+        trajectory(1.0)  # 50 steps of 0.02 s from 0
+    err = info.value
+    assert (err.name, err.received) == ("t", 1.0)
+    assert err.expected == "|t - 0| <= 3 max_time_step"
+    assert str(err).startswith("t = 1 s is 1 s from the nearest solved instant (0 s)")
+    trajectory(0.05)  # 3 steps: allowed
+    with pytest.raises(InvalidInputError):
+        trajectory(0.2)  # 8 steps from 0.05
+
+
+def test_trajectory_and_target_refusals_name_their_arguments(seed):
+    with pytest.raises(InvalidInputError) as info:
+        TaskSpaceTrajectory("robot", "end_effector", hold(seed))
+    assert (info.value.name, info.value.expected) == ("robot", "a pcontrol.Robot")
+    with pytest.raises(InvalidInputError) as info:
+        TaskSpaceTrajectory(seed, "end_effector", "target", plane="xy")
+    assert str(info.value).startswith("target must be a function of time returning")
+    one = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy", max_iterations=1)
+    assert one.max_iterations == 1
+    with pytest.raises(InvalidInputError, match=r"\[rad or m\]"):
+        TaskSpaceTrajectory(
+            seed, "end_effector", hold(seed), plane="xy", guess=np.full(seed.nq, 1e7)
+        )
+    spatial = TaskSpace(pcontrol.load_robot("stewart"), "platform_center")
+    with pytest.raises(InvalidInputError) as info:
+        spatial.target(np.zeros(3))
+    assert info.value.name == "target pose"
+    with pytest.raises(InvalidInputError) as info:
+        spatial.rates(np.full(6, 1e7), "velocity")
+    assert info.value.name == "velocity"
