@@ -185,3 +185,11 @@ def test_as_se3_shapes():
     with pytest.raises(InvalidInputError) as info:
         as_se3((np.zeros(3), np.zeros(3)), "pose")
     assert info.value.name == "pose"
+
+
+def test_as_se3_needs_a_rotation():
+    for R in (1.1 * np.eye(3), np.diag([1.0, 1.0, 1.0 + 2e-9])):
+        with pytest.raises(InvalidInputError, match="not a rotation matrix") as info:
+            as_se3((np.zeros(3), R), "pose")
+        assert info.value.expected == "R^T R = I, det R = 1"
+    as_se3((np.zeros(3), np.diag([1.0, 1.0, 1.0 + 2e-10])), "pose")  # within 1e-9
