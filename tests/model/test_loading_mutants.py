@@ -187,3 +187,32 @@ def test_an_error_naming_its_file_is_left_as_it_is(tmp_path):
     assert str(err).startswith("robot 'redundant_2dof' (")
     assert getattr(err, "line", None) is None
     assert "line" not in err.context
+
+
+def test_the_mass_check_is_relative_and_reports_the_eigenvalues(tmp_path):
+    # a tiny robot (masses, inertias and armatures 1e-9 times the seed's) is not massless
+    def scaled(match):
+        return f'{match.group(1)}="{float(match.group(2)) * 1e-9!r}"'
+
+    tiny = re.sub(r'(value|ixx|iyy|izz|armature)="([^"]*)"', scaled, URDF_TEXT)
+    path = tmp_path / "tiny.urdf"
+    path.write_text(tiny)
+    assert pcontrol.load_robot(path).n == 6
+    # massless links, armature on theta1 only: one motion without inertia
+    text = re.sub(r'<mass value="[^"]*"/>', '<mass value="0"/>', URDF_TEXT)
+    text = re.sub(r'i(xx|yy|zz)="[^"]*"', r'i\1="0"', text)
+    text = text.replace('armature="0.002"', 'armature="0"').replace(
+        'joint="theta1" effort="1.0" armature="0"', 'joint="theta1" effort="1.0" armature="0.002"'
+    )
+    path = tmp_path / "one.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError, match="not positive definite") as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = pcontrol.load_robot(path, allow_nonphysical=True)
+    m_bar = np.asarray(robot.state(robot.home).M_bar)
+    np.testing.assert_allclose(err.eigenvalues, np.linalg.eigvalsh(m_bar), atol=1e-15)
+    assert err.eigenvalues.max() > 1e-4
+    assert np.array2string(err.eigenvalues, precision=3) in str(err)
