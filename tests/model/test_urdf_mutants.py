@@ -195,3 +195,12 @@ def test_the_composed_text_passes_its_options_on(tmp_path):
         composed_urdf_text(main)
     text = composed_urdf_text(main, include_roots=[tmp_path / "parts"])
     assert "x_SECRET_root" in text
+
+
+def test_an_element_without_its_joint_is_located(tmp_path):
+    old = '<pcontrol:actuator joint="theta3" effort="1.0" armature="0.002"/>'
+    new = '<pcontrol:actuator effort="1.0" armature="0.002"/>'
+    text = replace(URDF_TEXT, old, new)
+    with pytest.raises(RobotDescriptionError, match="needs the attribute 'joint'") as info:
+        load(tmp_path, text)
+    assert info.value.line == line_of(text, new)
