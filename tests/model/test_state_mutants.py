@@ -213,4 +213,5 @@ def test_overflowing_results_name_the_state_and_the_quantity(seed):
             call(fast)
         err = info.value
         assert (err.name, err.expected) == ("state", f"a finite {what}")
+        assert "inf" in err.received or "nan" in err.received
         assert str(err).startswith(f"redundant_2dof: {what} is not finite at this state")

@@ -204,3 +204,11 @@ def test_an_element_without_its_joint_is_located(tmp_path):
     with pytest.raises(RobotDescriptionError, match="needs the attribute 'joint'") as info:
         load(tmp_path, text)
     assert info.value.line == line_of(text, new)
+
+
+def test_an_unknown_joint_lists_every_joint(tmp_path):
+    old = '<pcontrol:actuator joint="theta3" effort="1.0" armature="0.002"/>'
+    text = replace(URDF_TEXT, old, old.replace("theta3", "nothing"))
+    with pytest.raises(UnknownNameError) as info:
+        load(tmp_path, text)
+    assert tuple(info.value.valid) == ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
