@@ -212,3 +212,23 @@ def test_an_unknown_joint_lists_every_joint(tmp_path):
     with pytest.raises(UnknownNameError) as info:
         load(tmp_path, text)
     assert tuple(info.value.valid) == ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
+
+
+ACTUATOR3 = '<pcontrol:actuator joint="theta3" effort="1.0" armature="0.002"/>'
+
+
+def test_actuator_limits_wide_and_of_one_number(tmp_path):
+    for new, limits in (
+        ('<pcontrol:actuator joint="theta3" effort="1e9"/>', (-1e9, 1e9)),
+        ('<pcontrol:actuator joint="theta3" lower="-1e9" upper="2e9"/>', (-1e9, 2e9)),
+    ):
+        robot, _ = load(tmp_path, replace(URDF_TEXT, ACTUATOR3, new))
+        assert (robot.torque_lower[2], robot.torque_upper[2]) == limits
+    for new in (
+        '<pcontrol:actuator joint="theta3" lower="-1 0" upper="2"/>',
+        '<pcontrol:actuator joint="theta3" lower="-1" upper="2 3"/>',
+    ):
+        text = replace(URDF_TEXT, ACTUATOR3, new)
+        with pytest.raises(RobotDescriptionError) as info:
+            load(tmp_path, text)
+        assert info.value.line == line_of(text, new)
