@@ -216,3 +216,13 @@ def test_the_mass_check_is_relative_and_reports_the_eigenvalues(tmp_path):
     np.testing.assert_allclose(err.eigenvalues, np.linalg.eigvalsh(m_bar), atol=1e-15)
     assert err.eigenvalues.max() > 1e-4
     assert np.array2string(err.eigenvalues, precision=3) in str(err)
+
+
+def test_a_rank_error_without_actuators_is_located_at_the_chain(tmp_path):
+    text = re.sub(r"\s*<pcontrol:actuator [^>]*/>", "", URDF_TEXT)
+    text = replace(text, 'frame2="tip2" rows="x y"', 'frame2="tip2" rows="x y z"')
+    path = tmp_path / "passive.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    assert info.value.line == line_of(text, "<pcontrol:closed_chain>")
