@@ -232,3 +232,10 @@ def test_actuator_limits_wide_and_of_one_number(tmp_path):
         with pytest.raises(RobotDescriptionError) as info:
             load(tmp_path, text)
         assert info.value.line == line_of(text, new)
+
+
+def test_a_large_armature_is_read(tmp_path):
+    # armatures are bounded like inertias (1e24), not like other numbers (1e12)
+    new = '<pcontrol:actuator joint="theta3" effort="1.0" armature="1e13"/>'
+    robot, _ = load(tmp_path, replace(URDF_TEXT, ACTUATOR3, new), allow_nonphysical=True)
+    assert robot.model.armature[robot.v_index("theta3")] == 1e13
