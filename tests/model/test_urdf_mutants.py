@@ -239,3 +239,35 @@ def test_a_large_armature_is_read(tmp_path):
     new = '<pcontrol:actuator joint="theta3" effort="1.0" armature="1e13"/>'
     robot, _ = load(tmp_path, replace(URDF_TEXT, ACTUATOR3, new), allow_nonphysical=True)
     assert robot.model.armature[robot.v_index("theta3")] == 1e13
+
+
+INDEPENDENT = '<pcontrol:independent joints="theta1 theta2"/>'
+VARIANT = '<pcontrol:variant name="vertical" gravity="0 -9.81 0" effort="5.0"/>'
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "located"),
+    [
+        (INDEPENDENT, "<pcontrol:independent/>", "<pcontrol:independent/>"),
+        ('amplitude="0.2 0.2"', 'amplitude="0.2 x"', "<pcontrol:reference"),
+        (VARIANT, '<pcontrol:variant gravity="0 -9.81 0"/>', "<pcontrol:variant gravity"),
+        (
+            VARIANT,
+            VARIANT + '\n    <pcontrol:variant name="vertical" gravity="0 0 -1"/>',
+            'gravity="0 0 -1"',
+        ),
+    ],
+    ids=["independent-joints", "amplitude", "variant-name", "variant-twice"],
+)
+def test_chain_errors_are_located(tmp_path, old, new, located):
+    text = replace(URDF_TEXT, old, new)
+    with pytest.raises(RobotDescriptionError) as info:
+        load(tmp_path, text)
+    assert info.value.line == line_of(text, located)
+
+
+def test_an_unknown_independent_joint_lists_every_joint(tmp_path):
+    text = replace(URDF_TEXT, INDEPENDENT, '<pcontrol:independent joints="theta1 nothing"/>')
+    with pytest.raises(UnknownNameError) as info:
+        load(tmp_path, text)
+    assert tuple(info.value.valid) == ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
