@@ -271,3 +271,9 @@ def test_an_unknown_independent_joint_lists_every_joint(tmp_path):
     with pytest.raises(UnknownNameError) as info:
         load(tmp_path, text)
     assert tuple(info.value.valid) == ("theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
+
+
+def test_a_variant_effort_is_not_magnitude_bounded(tmp_path):
+    text = replace(URDF_TEXT, VARIANT, VARIANT.replace('effort="5.0"', 'effort="1e13"'))
+    robot, _ = load(tmp_path, text, variant="vertical")
+    np.testing.assert_array_equal(robot.torque_upper, [1e13] * 3)
