@@ -156,3 +156,12 @@ def test_the_reference_refusals(seed):
     ok = resolve_reference(model, [[0.1] * 6, [1.0] * 6, "tip1"], 2, "w")
     assert ok.frame == "tip1"
     assert ok.amplitude.shape == (6,)
+
+
+def test_a_robot_without_source_and_a_passive_one(seed):
+    with pytest.raises(RobotDescriptionError) as info:
+        build(seed, source=None, independent_joints=("theta1", "theta1"))
+    assert str(info.value).startswith("robot 'demo': independent_joints gives 2 coordinates")
+    passive = build(seed, actuated_joints=())
+    assert passive.qidx_a.dtype.kind == "i"
+    assert passive.home[passive.qidx_a].shape == (0,)
