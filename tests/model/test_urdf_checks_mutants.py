@@ -136,3 +136,62 @@ def test_a_cycle_of_joints_is_located(tmp_path):
     assert err.line is not None
     assert str(path) in str(err)
     assert line_of(text, "<link") <= err.line
+
+
+PHI1 = '<joint name="phi1" type="revolute">'
+
+
+def _refused(tmp_path, text):
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    return info.value, path
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "located", "element"),
+    [
+        (PHI1, '<joint type="revolute">', '<joint type="revolute">', None),
+        (PHI1, '<joint name="phi1">', '<joint name="phi1">', None),
+        ('<parent link="proximal1"/>', "<parent/>", "<parent/>", None),
+        (
+            '<link name="proximal1">',
+            '<link name="proximal1">\n    <visual/>',
+            "<visual/>",
+            "visual",
+        ),
+    ],
+    ids=["joint-name", "joint-type", "parent-link", "visual-geometry"],
+)
+def test_structure_errors_are_located(tmp_path, old, new, located, element):
+    text = replace(URDF_TEXT, old, new)
+    err, _ = _refused(tmp_path, text)
+    assert err.line == line_of(text, located)
+    if element is not None:
+        assert err.element == element
+
+
+def test_names_given_twice_say_where_first(tmp_path):
+    link = '<link name="base"/>'
+    text = replace(URDF_TEXT, "<pcontrol:closed_chain>", f"{link}\n  <pcontrol:closed_chain>")
+    err, path = _refused(tmp_path, text)
+    first = line_of(URDF_TEXT, '<link name="base"')
+    assert f"(first at {path}:{first})" in str(err)
+    joint = URDF_TEXT[
+        URDF_TEXT.index(PHI1) : URDF_TEXT.index("</joint>", URDF_TEXT.index(PHI1)) + 8
+    ]
+    text = replace(URDF_TEXT, "<pcontrol:closed_chain>", f"{joint}\n  <pcontrol:closed_chain>")
+    err, path = _refused(tmp_path, text)
+    assert f"(first at {path}:{line_of(URDF_TEXT, PHI1)})" in str(err)
+    assert err.element == "joint"
+
+
+def test_a_revolute_joint_needs_its_limit(tmp_path):
+    start = URDF_TEXT.index(PHI1)
+    limit_start = URDF_TEXT.index("<limit", start)
+    limit_end = URDF_TEXT.index("/>", limit_start) + 2
+    text = URDF_TEXT[:limit_start] + URDF_TEXT[limit_end:]
+    err, _ = _refused(tmp_path, text)
+    assert err.element == "limit"
+    assert err.line == line_of(text, PHI1)
