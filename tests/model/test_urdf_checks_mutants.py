@@ -195,3 +195,39 @@ def test_a_revolute_joint_needs_its_limit(tmp_path):
     err, _ = _refused(tmp_path, text)
     assert err.element == "limit"
     assert err.line == line_of(text, PHI1)
+
+
+def _with(extra):
+    return replace(URDF_TEXT, "<pcontrol:closed_chain>", f"{extra}\n  <pcontrol:closed_chain>")
+
+
+def _joint(name, parent, child):
+    return (
+        f'<joint name="{name}" type="fixed"><parent link="{parent}"/>'
+        f'<child link="{child}"/></joint>'
+    )
+
+
+def test_cycles_second_parents_and_self_joints(tmp_path):
+    cycle = (
+        '<link name="c1"/><link name="c2"/>' + _joint("j12", "c1", "c2") + _joint("j21", "c2", "c1")
+    )
+    text = _with(cycle)
+    err, _ = _refused(tmp_path, text)
+    assert "is on a cycle of joints" in str(err)
+    assert err.line == line_of(text, '<link name="c1"/>')
+    text = _with(_joint("again", "base", "distal1"))
+    err, _ = _refused(tmp_path, text)
+    assert "its child link 'distal1' already has a parent" in str(err)
+    text = _with(_joint("self", "base", "base"))
+    err, _ = _refused(tmp_path, text)
+    assert "connects a link to itself" in str(err)
+    assert err.line == line_of(text, '<joint name="self"')
+
+
+def test_an_inertial_without_mass_names_its_link(tmp_path):
+    start = URDF_TEXT.index('<link name="proximal1">')
+    mass = URDF_TEXT.index("<mass", start)
+    text = URDF_TEXT[:mass] + URDF_TEXT[URDF_TEXT.index("/>", mass) + 2 :]
+    err, _ = _refused(tmp_path, text)
+    assert "<inertial> of link='proximal1' needs <mass> and <inertia>" in str(err)
