@@ -231,3 +231,32 @@ def test_an_inertial_without_mass_names_its_link(tmp_path):
     text = URDF_TEXT[:mass] + URDF_TEXT[URDF_TEXT.index("/>", mass) + 2 :]
     err, _ = _refused(tmp_path, text)
     assert "<inertial> of link='proximal1' needs <mass> and <inertia>" in str(err)
+
+
+def test_an_inertial_without_origin_and_an_included_one(tmp_path):
+    from include_cases import EXTRA
+
+    start = URDF_TEXT.index('<link name="proximal1">')
+    origin = URDF_TEXT.index("<origin", start)
+    text = URDF_TEXT[:origin] + URDF_TEXT[URDF_TEXT.index("/>", origin) + 2 :]
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    assert pcontrol.load_robot(path).n == 6  # the inertial's frame is the link's
+    # a non-physical inertial of an included file: the problem is not quoted
+    bad = EXTRA.replace(
+        'ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"',
+        'ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1"',
+        1,
+    )
+    assert bad != EXTRA
+    (tmp_path / "extra.urdf").write_text(bad)
+    include = '<pcontrol:include file="extra.urdf" prefix="x_" parent="base"/>'
+    main = tmp_path / "main.urdf"
+    main.write_text(
+        replace(URDF_TEXT, "<pcontrol:closed_chain>", "<pcontrol:closed_chain>\n    " + include)
+    )
+    with pytest.raises(RobotDescriptionError, match="non-physical inertial") as info:
+        pcontrol.load_robot(main)
+    assert "principal moments [" not in str(info.value)  # the generic text, no numbers
+    assert "positive semi-definite with principal moments satisfying" in str(info.value)
+    assert info.value.link is None
