@@ -277,3 +277,49 @@ def test_a_variant_effort_is_not_magnitude_bounded(tmp_path):
     text = replace(URDF_TEXT, VARIANT, VARIANT.replace('effort="5.0"', 'effort="1e13"'))
     robot, _ = load(tmp_path, text, variant="vertical")
     np.testing.assert_array_equal(robot.torque_upper, [1e13] * 3)
+
+
+def test_closed_chain_errors_name_and_locate(tmp_path):
+    chain = URDF_TEXT[
+        URDF_TEXT.index("<pcontrol:closed_chain>") : URDF_TEXT.index("</pcontrol:closed_chain>")
+        + 24
+    ]
+    text = replace(
+        URDF_TEXT,
+        chain,
+        chain + "\n  " + chain.replace("<pcontrol:closed_chain>", "<pcontrol:closed_chain >", 1),
+    )
+    with pytest.raises(RobotDescriptionError) as info:
+        load(tmp_path, text)
+    assert info.value.line == line_of(text, "<pcontrol:closed_chain >")
+    text = replace(
+        URDF_TEXT, "<pcontrol:closed_chain>", "<pcontrol:closed_chain>\n    <pcontrol:extra/>"
+    )
+    with pytest.raises(RobotDescriptionError) as info:
+        load(tmp_path, text)
+    assert info.value.name == "extra"
+    text = replace(URDF_TEXT, "<pcontrol:home>", "<pcontrol:home>\n      <pcontrol:pose/>")
+    with pytest.raises(RobotDescriptionError) as info:
+        load(tmp_path, text)
+    assert (info.value.name, info.value.valid) == ("pose", ("joint",))
+
+
+def test_inverted_actuator_limits_are_the_reader_s_error(tmp_path):
+    new = '<pcontrol:actuator joint="theta3" lower="2" upper="1"/>'
+    text = replace(URDF_TEXT, ACTUATOR3, new)
+    with pytest.raises(
+        RobotDescriptionError, match="lower limit 2 above its upper limit 1"
+    ) as info:
+        load(tmp_path, text)
+    assert info.value.line == line_of(text, new)
+
+
+def test_a_non_physical_link_is_named(tmp_path):
+    text = replace(
+        URDF_TEXT, 'iyy="0.0015625" iyz="0" izz="0.0015625"', 'iyy="0.0015625" iyz="0" izz="0.01"'
+    )
+    with pytest.raises(RobotDescriptionError) as info:
+        load(tmp_path, text)
+    assert "link 'proximal1' has a non-physical inertial" in str(info.value).replace(
+        "link='", "link '"
+    )
