@@ -323,3 +323,25 @@ def test_a_non_physical_link_is_named(tmp_path):
     assert "link 'proximal1' has a non-physical inertial" in str(info.value).replace(
         "link='", "link '"
     )
+
+
+def test_the_composed_text_needs_a_chain_and_passes_allow_nonphysical_on(tmp_path):
+    import re
+
+    plain = tmp_path / "plain.urdf"
+    plain.write_text(
+        re.sub(r"<pcontrol:closed_chain>.*</pcontrol:closed_chain>", "", URDF_TEXT, flags=re.S)
+    )
+    with pytest.raises(RobotDescriptionError, match="expected exactly one <pcontrol:closed_chain>"):
+        composed_urdf_text(plain)
+    bad = EXTRA.replace('iyy="1e-3" iyz="0" izz="1e-3"', 'iyy="1e-3" iyz="0" izz="1"', 1)
+    assert bad != EXTRA
+    (tmp_path / "extra.urdf").write_text(bad)
+    include = '<pcontrol:include file="extra.urdf" prefix="x_" parent="base"/>'
+    main = tmp_path / "main.urdf"
+    main.write_text(
+        replace(URDF_TEXT, "<pcontrol:closed_chain>", "<pcontrol:closed_chain>\n    " + include)
+    )
+    with pytest.raises(RobotDescriptionError, match="non-physical"):
+        composed_urdf_text(main)
+    assert "x_SECRET_root" in composed_urdf_text(main, allow_nonphysical=True)
