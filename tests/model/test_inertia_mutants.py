@@ -224,3 +224,13 @@ def test_dynamic_parameters_read_the_symmetric_part():
     J = np.stack([pseudo_inertia(p) for p in pi]) + skew
     np.testing.assert_allclose(dynamic_parameters(J), pi, atol=1e-12)
     np.testing.assert_allclose(dynamic_parameters(J[1]), pi[1], atol=1e-12)
+
+
+def test_link_problems_read_each_product_of_inertia():
+    # I_xz = 1.5 (not I_yz): principal moments 0.5, 2, 3.5 break the triangle inequality
+    inertia = np.array([[2.0, 0.0, 1.5], [0.0, 2.0, 0.0], [1.5, 0.0, 2.0]])
+    moments = np.linalg.eigvalsh(inertia)
+    assert moments[0] + moments[1] < moments[2]
+    assert link_problems(1.0, inertia)
+    assert link_problems(1.0, inertia.T[[1, 0, 2]][:, [1, 0, 2]]) != []  # I_yz = 1.5 too
+    assert link_problems(1.0, np.diag([2.0, 2.0, 2.0])) == []
