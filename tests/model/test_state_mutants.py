@@ -215,3 +215,11 @@ def test_overflowing_results_name_the_state_and_the_quantity(seed):
         assert (err.name, err.expected) == ("state", f"a finite {what}")
         assert "inf" in err.received or "nan" in err.received
         assert str(err).startswith(f"redundant_2dof: {what} is not finite at this state")
+
+
+def test_the_repr_shows_the_state(state):
+    text = repr(state)
+    assert text.startswith("State('redundant_2dof', theta=[1.05, 1.95], theta_dot=[0.3, -0.2], ")
+    residual = float(text.split("residual=")[1].rstrip(")"))
+    assert residual == pytest.approx(np.abs(state.residual).max(), rel=0.05)
+    assert residual < 1e-9
