@@ -190,9 +190,9 @@ def test_an_error_naming_its_file_is_left_as_it_is(tmp_path):
 
 
 def test_the_mass_check_is_relative_and_reports_the_eigenvalues(tmp_path):
-    # a tiny robot (masses, inertias and armatures 1e-9 times the seed's) is not massless
+    # a tiny robot (masses, inertias and armatures 1e-12 times the seed's) is not massless
     def scaled(match):
-        return f'{match.group(1)}="{float(match.group(2)) * 1e-9!r}"'
+        return f'{match.group(1)}="{float(match.group(2)) * 1e-12!r}"'
 
     tiny = re.sub(r'(value|ixx|iyy|izz|armature)="([^"]*)"', scaled, URDF_TEXT)
     path = tmp_path / "tiny.urdf"
