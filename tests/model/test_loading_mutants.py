@@ -146,3 +146,83 @@ def test_a_massless_robot_is_refused(tmp_path):
         warnings.simplefilter("ignore")
         robot = pcontrol.load_robot(path, allow_nonphysical=True)
     assert robot.n == 6
+
+
+GRAVITY = '<pcontrol:gravity xyz="0 0 -9.81"/>'
+HUGE_GRAVITY = '<pcontrol:gravity xyz="0 0 -9.81e8"/>'
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "element"),
+    [
+        # the robot refuses the file's gravity: located at <pcontrol:gravity>
+        (GRAVITY, HUGE_GRAVITY, "<pcontrol:gravity"),
+        # ... the file's reference: at <pcontrol:reference> (the file also gives gravity)
+        ('amplitude="0.2 0.2"', 'amplitude="1e9 0.2"', "<pcontrol:reference"),
+        # ... the file's home: the loops do not close there
+        ('name="theta1" position="1.0"', 'name="theta1" position="2.9"', "<pcontrol:home"),
+    ],
+    ids=["gravity", "reference", "home"],
+)
+def test_the_line_of_each_specification(tmp_path, old, new, element):
+    path = tmp_path / "seed.urdf"
+    text = replace(URDF_TEXT, old, new)
+    path.write_text(text)
+    with pytest.raises(pcontrol.errors.PControlError) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    line = line_of(text, element)
+    assert str(err).startswith(f"{path}:{line}: ")
+    assert (err.path, err.line) == (str(path), line)
+
+
+def test_an_error_naming_its_file_is_left_as_it_is(tmp_path):
+    # the robot's own message already names the file and no line applies
+    path = tmp_path / "seed.urdf"
+    text = replace(URDF_TEXT, 'joints="theta1 theta2"', 'joints="theta1 theta1"')
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    assert str(err).startswith("robot 'redundant_2dof' (")
+    assert getattr(err, "line", None) is None
+    assert "line" not in err.context
+
+
+def test_the_mass_check_is_relative_and_reports_the_eigenvalues(tmp_path):
+    # a tiny robot (masses, inertias and armatures 1e-12 times the seed's) is not massless
+    def scaled(match):
+        return f'{match.group(1)}="{float(match.group(2)) * 1e-12!r}"'
+
+    tiny = re.sub(r'(value|ixx|iyy|izz|armature)="([^"]*)"', scaled, URDF_TEXT)
+    path = tmp_path / "tiny.urdf"
+    path.write_text(tiny)
+    assert pcontrol.load_robot(path).n == 6
+    # massless links, armature on theta1 only: one motion without inertia
+    text = re.sub(r'<mass value="[^"]*"/>', '<mass value="0"/>', URDF_TEXT)
+    text = re.sub(r'i(xx|yy|zz)="[^"]*"', r'i\1="0"', text)
+    text = text.replace('armature="0.002"', 'armature="0"').replace(
+        'joint="theta1" effort="1.0" armature="0"', 'joint="theta1" effort="1.0" armature="0.002"'
+    )
+    path = tmp_path / "one.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError, match="not positive definite") as info:
+        pcontrol.load_robot(path)
+    err = info.value
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = pcontrol.load_robot(path, allow_nonphysical=True)
+    m_bar = np.asarray(robot.state(robot.home).M_bar)
+    np.testing.assert_allclose(err.eigenvalues, np.linalg.eigvalsh(m_bar), atol=1e-15)
+    assert err.eigenvalues.max() > 1e-4
+    assert np.array2string(err.eigenvalues, precision=3) in str(err)
+
+
+def test_a_rank_error_without_actuators_is_located_at_the_chain(tmp_path):
+    text = re.sub(r"\s*<pcontrol:actuator [^>]*/>", "", URDF_TEXT)
+    text = replace(text, 'frame2="tip2" rows="x y"', 'frame2="tip2" rows="x y z"')
+    path = tmp_path / "passive.urdf"
+    path.write_text(text)
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    assert info.value.line == line_of(text, "<pcontrol:closed_chain>")

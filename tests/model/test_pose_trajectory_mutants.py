@@ -139,3 +139,57 @@ def test_sample_refusals():
     with pytest.raises(InvalidInputError, match=r"pose sample 1 is rotated by 3\.05 rad") as info:
         PoseTrajectory.from_samples([0.0, 1.0], [base, turned])
     assert info.value.name == "poses"
+
+
+def test_from_samples_refusals():
+    with pytest.raises(InvalidInputError) as info:
+        PoseTrajectory.from_samples([0.0, 1.0], pin.SE3.Identity())
+    err = info.value
+    assert (err.name, err.expected, err.received) == ("poses", "a list of poses", "SE3")
+    assert str(err).startswith("poses must be a list of N poses, got SE3 ")
+    with pytest.raises(InvalidInputError) as info:
+        PoseTrajectory.from_samples([], [])
+    err = info.value
+    assert (err.name, err.expected, err.received) == ("poses", "N >= 2", 0)
+    # a rotation beyond 3 rad from the first sample, about each axis in turn
+    for axis in np.eye(3):
+        far = pin.SE3(pin.exp3(3.05 * axis), np.zeros(3))
+        with pytest.raises(InvalidInputError, match=r"rotated by 3\.05 rad") as info:
+            PoseTrajectory.from_samples([0.0, 1.0], [pin.SE3.Identity(), far])
+        err = info.value
+        assert (err.name, err.expected) == ("poses", "<= 3.0 rad")
+        assert err.received == pytest.approx(3.05, abs=1e-12)
+
+
+def test_coordinates_of_the_wrong_size_are_named():
+    class Short:
+        size = 6
+
+        def __call__(self, t):
+            return np.zeros(5), np.zeros(6), np.zeros(6)
+
+    trajectory = PoseTrajectory(pin.SE3.Identity(), Short())
+    with pytest.raises(InvalidInputError) as info:
+        trajectory(0.0)
+    assert info.value.name == "pose coordinates"
+
+
+def test_as_se3_shapes():
+    with pytest.raises(InvalidInputError) as info:
+        as_se3((np.zeros((3, 1)), np.eye(3)), "pose")
+    assert info.value.name == "pose"
+    with pytest.raises(InvalidInputError) as info:
+        as_se3((np.zeros(3), np.eye(2)), "pose")
+    err = info.value
+    assert (err.name, err.received) == ("pose", "shapes (3,) and (2, 2)")
+    with pytest.raises(InvalidInputError) as info:
+        as_se3((np.zeros(3), np.zeros(3)), "pose")
+    assert info.value.name == "pose"
+
+
+def test_as_se3_needs_a_rotation():
+    for R in (1.1 * np.eye(3), np.diag([1.0, 1.0, 1.0 + 2e-9])):
+        with pytest.raises(InvalidInputError, match="not a rotation matrix") as info:
+            as_se3((np.zeros(3), R), "pose")
+        assert info.value.expected == "R^T R = I, det R = 1"
+    as_se3((np.zeros(3), np.diag([1.0, 1.0, 1.0 + 2e-10])), "pose")  # within 1e-9
