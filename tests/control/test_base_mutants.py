@@ -180,13 +180,15 @@ def test_a_law_that_overflows_names_the_measurement(seed_robot):
     assert (info.value.name, info.value.received) == ("force", 7e3)
 
 
-def test_damped_policy_solves_the_damped_least_squares(seed_robot):
+@pytest.mark.parametrize("limit", [0.5, 1e3])
+def test_damped_policy_solves_the_damped_least_squares(seed_robot, limit):
     """With warn = 1.001 (below cond(A_d), and cond(J_a) of the damped state, here) the
     damped policy damps the state and the torques: tau minimises
     |L(J_a^T tau - u)|^2 + mu^2 |tau|^2 within the limits, L = M_bar(p_hat)^-1 of the
     damped state, mu = sigma_max(J_a) / warn (scipy's bounded least squares on the
-    stacked system)."""
-    robot = seed_robot.with_torque_limits(0.5)
+    stacked system). With a limit binding (0.5 N m) and with none (1e3 N m: there the
+    torques depend on both dampings, of A_d and of J_a)."""
+    robot = seed_robot.with_torque_limits(limit)
     thresholds = SingularityThresholds(warn=1.001, error=1e8)
     ctrl = AdaptiveHybridController(
         robot, paper_trajectory(), robot.parameters, singularity=thresholds,
@@ -205,9 +207,14 @@ def test_damped_policy_solves_the_damped_least_squares(seed_robot):
     L = np.linalg.inv(damped.reduced_inertia(x[: x.size - robot.k]))
     A = np.vstack([L @ J_a.T, mu * np.eye(robot.n_a)])
     b = np.concatenate([L @ out.u, np.zeros(robot.n_a)])
-    best = scipy.optimize.lsq_linear(A, b, bounds=(-0.5, 0.5), method="bvls", tol=1e-14)
+    best = scipy.optimize.lsq_linear(A, b, bounds=(-limit, limit), method="bvls", tol=1e-14)
     np.testing.assert_allclose(out.tau_a, best.x, rtol=0, atol=1e-9)
-    assert np.abs(out.tau_a).max() == pytest.approx(0.5)  # a limit binds
+    if limit == 0.5:
+        assert np.abs(out.tau_a).max() == pytest.approx(0.5)  # a limit binds
+    else:  # none binds: the unconstrained minimiser, by its normal equations
+        closed = np.linalg.solve(A.T @ A, A.T @ b)
+        np.testing.assert_allclose(out.tau_a, closed, rtol=0, atol=1e-9)
+        assert np.abs(out.tau_a).max() < 0.1 * limit
 
 
 @pytest.mark.parametrize("jit", [False, True])
