@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ._jit import jit
-from .linalg import cholesky, cholesky_solve
+from .linalg import cholesky, cholesky_solve, cholesky_solve_matrix
 
 __all__ = ["commandable", "force_map", "force_term"]
 
@@ -46,27 +46,10 @@ def force_map(st) -> None:
             AAT[i, j] = s
             AAT[j, i] = s
     cholesky(AAT)
-    # L L^T La = A S: forward, then backward substitution, row by row
-    for i in range(k):
+    for i in range(k):  # L L^T La = A S
         for a in range(n_a):
             La[i, a] = A[i, idx_a[a]]
-        for c in range(i):
-            f = AAT[i, c]
-            if f != 0.0:
-                for a in range(n_a):
-                    La[i, a] -= f * La[c, a]
-        inv = 1.0 / AAT[i, i]
-        for a in range(n_a):
-            La[i, a] *= inv
-    for i in range(k - 1, -1, -1):
-        for c in range(i + 1, k):
-            f = AAT[c, i]
-            if f != 0.0:
-                for a in range(n_a):
-                    La[i, a] -= f * La[c, a]
-        inv = 1.0 / AAT[i, i]
-        for a in range(n_a):
-            La[i, a] *= inv
+    cholesky_solve_matrix(AAT, La)
 
 
 @jit

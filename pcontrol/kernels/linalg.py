@@ -5,7 +5,8 @@ where a LAPACK call through numpy costs 5-7 us of overhead; every routine works 
 on buffers its caller owns and allocates nothing.
 
 * :func:`lu_factor` / :func:`lu_solve`: Gaussian elimination with partial pivoting;
-* :func:`cholesky` / :func:`cholesky_solve`: for symmetric positive definite systems;
+* :func:`cholesky` / :func:`cholesky_solve` / :func:`cholesky_solve_matrix`: for symmetric
+  positive definite systems;
 * :func:`householder_qr`: the complete QR of a tall matrix with LAPACK's conventions
   (``dgeqr2``'s reflectors :math:`\beta = -\mathrm{sign}(\alpha)\|x\|`, ``dorg2r``'s Q), so
   that Q equals ``np.linalg.qr(a, mode="complete")`` to rounding;
@@ -30,6 +31,7 @@ __all__ = [
     "SPARSE_LU",
     "cholesky",
     "cholesky_solve",
+    "cholesky_solve_matrix",
     "condition_number",
     "householder_qr",
     "lu_factor",
@@ -186,6 +188,34 @@ def cholesky(a: np.ndarray) -> bool:
                 for c in range(j + 1, i + 1):
                     a[i, c] -= f * a[c, j]
     return True
+
+
+@jit
+def cholesky_solve_matrix(chol: np.ndarray, b: np.ndarray) -> None:
+    """Solve A X = B in place (B (n, p) becomes X) with L from :func:`cholesky`.
+
+    Both triangular solves take the p right-hand sides at once, along contiguous rows,
+    skipping the exact zeros of L (the same result: those terms are zero).
+    """
+    n, p = b.shape
+    for i in range(n):  # L Y = B
+        for c in range(i):
+            f = chol[i, c]
+            if f != 0.0:
+                for j in range(p):
+                    b[i, j] -= f * b[c, j]
+        inv = 1.0 / chol[i, i]
+        for j in range(p):
+            b[i, j] *= inv
+    for i in range(n - 1, -1, -1):  # L^T X = Y
+        for c in range(i + 1, n):
+            f = chol[c, i]
+            if f != 0.0:
+                for j in range(p):
+                    b[i, j] -= f * b[c, j]
+        inv = 1.0 / chol[i, i]
+        for j in range(p):
+            b[i, j] *= inv
 
 
 @jit

@@ -105,6 +105,10 @@ def test_lu_and_cholesky_solve(rng, n):
     y = b.copy()
     linalg.cholesky_solve(chol, y)
     np.testing.assert_allclose(S @ y, b, atol=1e-12 * np.abs(S).max())
+    Y = B.copy()
+    linalg.cholesky_solve_matrix(chol, Y)
+    np.testing.assert_allclose(S @ Y, B, atol=1e-12 * np.abs(S).max())
+    np.testing.assert_allclose(Y[:, 0], np.linalg.solve(S, B[:, 0]), rtol=1e-10, atol=1e-12)
 
 
 def test_lu_of_a_sparse_matrix_is_lapacks(rng):
