@@ -65,6 +65,12 @@ def seed_robot() -> Robot:
     return pcontrol.load_robot("redundant_2dof")
 
 
+@pytest.fixture(scope="session")
+def seed(seed_robot: Robot) -> Robot:
+    """:func:`seed_robot` by its short name (the mutation tests' ``seed``)."""
+    return seed_robot
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)

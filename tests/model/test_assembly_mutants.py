@@ -12,7 +12,6 @@ import pinocchio as pin
 import pytest
 import scipy.optimize
 
-import pcontrol
 from pcontrol import LoopClosure, Robot
 from pcontrol.errors import (
     AssemblyError,
@@ -25,11 +24,6 @@ from pcontrol.model.assembly import solve_closure
 # the second assembly mode of the seed robot at its home independent coordinates
 # (its last leg's elbow flipped), found by assembling from a guess near it
 ALT_DELTA = np.array([0.0, 0.0, 0.0, -2.5])
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
 
 
 def alternative_mode(robot):

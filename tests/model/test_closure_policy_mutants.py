@@ -13,16 +13,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import pcontrol
 from pcontrol import ClosureTolerance, check_closure
 from pcontrol.errors import ClosureWarning, InvalidInputError
 
 AXES = {"x": 0, "y": 1, "z": 2}
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
 
 
 def loop_gap(robot, q):

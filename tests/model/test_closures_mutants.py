@@ -26,11 +26,6 @@ from pcontrol.model.closures import ClosureKinematics, as_closures
 
 
 @pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
-
-
-@pytest.fixture(scope="module")
 def dual():
     return pcontrol.load_robot("dual_arm")
 

@@ -14,7 +14,6 @@ import pinocchio as pin
 import pytest
 import scipy.linalg
 
-import pcontrol
 import pcontrol.model.coordinates as coordinates
 from pcontrol.errors import InvalidInputError, RobotDescriptionError, UnknownNameError
 from pcontrol.model.coordinates import (
@@ -28,11 +27,6 @@ from pcontrol.model.coordinates import (
     v_index,
 )
 from pcontrol.model.singularity import SingularityThresholds
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
 
 
 @pytest.fixture(scope="module")

@@ -11,15 +11,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import pcontrol
 from pcontrol import forward_dynamics
 from pcontrol.errors import InvalidInputError
 from pcontrol.model.dynamics import PinocchioConstraintSolver, constraint_dynamics
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
 
 
 @pytest.fixture(scope="module")

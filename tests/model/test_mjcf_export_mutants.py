@@ -20,11 +20,6 @@ from pcontrol.errors import InvalidInputError, OutputError
 from pcontrol.model.mjcf_export import mjcf_joints, mjcf_string, write_mjcf
 
 
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
-
-
 def test_what_the_file_says(seed):
     root = etree.fromstring(mjcf_string(seed, solver_tolerance=1e-10).encode())
     assert root.get("model") == "redundant_2dof"

@@ -11,7 +11,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import pcontrol
 from pcontrol.errors import InvalidInputError
 from pcontrol.model.parameters import (
     LinkParameters,
@@ -24,11 +23,6 @@ from pcontrol.model.parameters import (
     physical_consistency,
     require_physical,
 )
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
 
 
 def ball_model():

@@ -18,11 +18,6 @@ from pcontrol.model.reference import resolve_reference
 from pcontrol.model.singularity import SingularityThresholds
 
 
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
-
-
 def build(seed, **changes):
     args = {
         "model": seed.model,

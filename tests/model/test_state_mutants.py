@@ -11,7 +11,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import pcontrol
 from pcontrol import ClosureTolerance, State
 from pcontrol.errors import (
     InvalidInputError,
@@ -20,11 +19,6 @@ from pcontrol.errors import (
     UnknownNameError,
 )
 from pcontrol.model.singularity import SingularityThresholds
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
 
 
 @pytest.fixture(scope="module")

@@ -13,11 +13,6 @@ from pcontrol.errors import InvalidInputError, UnknownNameError
 from pcontrol.model.task_space import TaskSpace, TaskSpaceTrajectory
 
 
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
-
-
 def hold(robot, frame="end_effector"):
     home = robot.frame_placement(robot.home, frame)
     return lambda t: (home.translation[:2], np.zeros(2), np.zeros(2))

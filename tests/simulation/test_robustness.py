@@ -25,11 +25,6 @@ from pcontrol.model import parameter_scales
 from conftest import approach_boundary
 
 
-@pytest.fixture(scope="module")
-def seed():
-    return pcontrol.load_robot("redundant_2dof")
-
-
 def near_boundary(robot, direction=(0.0, -1.0), reach=2.0):
     """A state next to the workspace boundary (a leg stretched): A_d near singular."""
     q, _ = approach_boundary(robot, np.array(direction), reach)
