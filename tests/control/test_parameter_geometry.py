@@ -116,7 +116,9 @@ def test_projection_keeps_the_margin(physical, rng):
     W = pseudo_inertia(p0[: 10 * n_b].reshape(n_b, 10))
     for b in range(n_b):  # J_b >= eps W_b: the generalised eigenvalues
         lam = np.linalg.eigvals(np.linalg.solve(W[b], J[b])).real
-        assert lam.min() >= 1e-3 * (1 - 1e-9)
+        # the projection leaves eigenvalues within 1e-10 of the margin where they are
+        # (_ROUNDING); measured: within 1.6e-12 of it (cond(W_b) ~ 2e5)
+        assert lam.min() >= 1e-3 - 1e-10
         assert np.linalg.eigvalsh(J[b])[0] > 0  # positive definite
     assert np.all(px[10 * n_b :] >= 0)
 

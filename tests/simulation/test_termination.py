@@ -24,9 +24,13 @@ PLANT_STEP = 5e-3  # two RK4 steps per 10 ms period: the reference path stays qu
 
 
 def _leaving(case):
-    """The two runs of the issue that leave the workspace (the paper's 10 % error)."""
-    if case == "seed at 0.3 N m":  # the non-adaptive baseline, with limit-aware torques
-        robot = pcontrol.load_robot("redundant_2dof", torque_limits=0.3)
+    """Two runs that leave the workspace (the paper's 10 % error).
+
+    The non-adaptive baseline at 0.28 N m, not 0.3 N m: at 0.3 N m the reduced plant's
+    reference path is on the edge (it left at 3.37 s with one numpy build and completed
+    with another); at 0.28 N m every path leaves at 2.23 s."""
+    if case == "seed at 0.28 N m":  # the non-adaptive baseline, with limit-aware torques
+        robot = pcontrol.load_robot("redundant_2dof", torque_limits=0.28)
         adaptation = 0.0
     else:  # gravity in the plane, the adaptive law
         robot = pcontrol.load_robot("redundant_2dof", variant="vertical", torque_limits=1.0)
@@ -38,7 +42,7 @@ def _leaving(case):
 @pytest.mark.parametrize("plant_model", ["reduced", "constraint_dynamics"])
 @pytest.mark.parametrize(
     ("case", "distribution"),
-    [("seed at 0.3 N m", "exact_bounded"), ("vertical at 1 N m", "qp")],
+    [("seed at 0.28 N m", "exact_bounded"), ("vertical at 1 N m", "qp")],
 )
 def test_a_run_that_leaves_the_workspace_returns_its_samples(
     case, distribution, plant_model, tmp_path
