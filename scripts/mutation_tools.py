@@ -12,6 +12,17 @@
     (``tests/<subpackage>/test_<module>*.py``) only, much faster.
 ``python scripts/mutation_tools.py save WORK RESULTS``
     A run's verdicts and its survivors' diffs kept in ``RESULTS`` (runs accumulate).
+``python scripts/mutation_tools.py record WORK [RECORD]``
+    A run's verdicts added to the record kept in git (``docs/mutation-verdicts.json``):
+    per module and function, the function's source hash and its mutants' exit codes.
+``python scripts/mutation_tools.py seed WORK MODULE ... [--retry-survivors]``
+    The recorded verdicts of ``MODULE ...`` given to a fresh work copy: mutmut keeps those
+    of the functions whose source is unchanged and runs only the rest, so a full run of
+    the core can be done piece by piece, across machines.
+``python scripts/mutation_tools.py mutmut ARG ...``
+    ``mutmut ARG ...`` with each mutant's tests run cheapest file first, fastest test
+    first within a file (:func:`cheapest_first`): a killed mutant costs its fastest
+    failing test, not the whole list in mutmut's arbitrary (set) order.
 ``python scripts/mutation_tools.py summary BASE [--list]``
     Per module of ``BASE`` (a run's ``WORK/mutants``, or ``RESULTS``): killed, survived,
     equivalent (the mutants listed in docs/testing.md), the score over the non-equivalent
@@ -141,7 +152,12 @@ def _set_key(section: str, key: str, values: list[str]) -> str:
 
 
 def _results(base: Path) -> dict[str, dict[str, int | None]]:
-    """Exit code per mutant, per module, from the ``.meta`` files under ``base``."""
+    """Exit code per mutant, per module, from the ``.meta`` files under ``base``.
+
+    ``base`` may also be the record (:data:`RECORD`, a ``.json`` file).
+    """
+    if base.suffix == ".json":
+        return record_results(load_record(base))
     found = {}
     for meta in sorted(base.glob("pcontrol/**/*.py.meta")):
         module = str(meta.relative_to(base))[: -len(".meta")]
@@ -168,6 +184,135 @@ def save(work: Path, results: Path) -> None:
             check=False,
         )
         (results / (module + ".survivors")).write_text(diffs.stdout + diffs.stderr)
+
+
+RECORD = ROOT / "docs" / "mutation-verdicts.json"
+"""The verdicts of every mutant run so far, kept in git (:func:`record`, :func:`seed`)."""
+_MUTANT = re.compile(r"^(?P<function>.+)__mutmut_(?P<number>\d+)$")
+
+
+def _split(module: str, name: str) -> tuple[str, str]:
+    """``(function, number)`` of mutant ``name`` of ``module`` (``pcontrol/x/y.py``)."""
+    prefix = module.replace("/", ".")[: -len(".py")] + "."
+    match = _MUTANT.match(name[len(prefix) :]) if name.startswith(prefix) else None
+    if match is None:
+        sys.exit(f"mutation: {name} is not a mutant name of {module}")
+    return match["function"], match["number"]
+
+
+def load_record(path: Path) -> dict[str, dict[str, dict]]:
+    """The record at ``path``: per module, per function, its source hash and verdicts.
+
+    ``{module: {function: {"hash": str, "exit": {number: exit code}}}}``; empty when
+    ``path`` does not exist.
+    """
+    if not path.exists():
+        return {}
+    return json.loads(path.read_text())["modules"]
+
+
+def record_results(record: dict[str, dict[str, dict]]) -> dict[str, dict[str, int | None]]:
+    """The record's verdicts as :func:`_results` gives a run's: exit code per mutant name."""
+    found: dict[str, dict[str, int | None]] = {}
+    for module, functions in sorted(record.items()):
+        prefix = module.replace("/", ".")[: -len(".py")] + "."
+        found[module] = {
+            f"{prefix}{function}__mutmut_{number}": code
+            for function, entry in functions.items()
+            for number, code in entry["exit"].items()
+        }
+    return found
+
+
+def _number(item: tuple[str, int]) -> int:
+    return int(item[0])
+
+
+def record(work: Path, path: Path) -> None:
+    """Add a run's verdicts (``work/mutants``) to the record at ``path``.
+
+    A module the run mutated is replaced by the run's view of it: its functions' current
+    hashes and verdicts, an earlier verdict kept where the run left a mutant of an
+    unchanged function without one. Other modules are kept as they are.
+    """
+    kept = load_record(path)
+    for meta in sorted((work / "mutants").glob("pcontrol/**/*.py.meta")):
+        module = str(meta.relative_to(work / "mutants"))[: -len(".meta")]
+        data = json.loads(meta.read_text())
+        old = kept.get(module, {})
+        functions: dict[str, dict] = {
+            function: {"hash": digest, "exit": {}}
+            for function, digest in sorted(data["hash_by_function_name"].items())
+        }
+        for name, code in data["exit_code_by_key"].items():
+            function, number = _split(module, name)
+            entry = functions.setdefault(function, {"hash": None, "exit": {}})
+            if code is None and old.get(function, {}).get("hash") == entry["hash"]:
+                code = old[function]["exit"].get(number)
+            if code is not None:
+                entry["exit"][number] = code
+        kept[module] = functions
+    lines = ['{"about": "mutmut verdicts per core module and function (docs/testing.md)",']
+    lines.append(' "modules": {')
+    modules_text = []
+    for module, functions in sorted(kept.items()):
+        rows = [
+            f"  {json.dumps(function, ensure_ascii=False)}: "
+            + json.dumps(
+                {"hash": e["hash"], "exit": dict(sorted(e["exit"].items(), key=_number))},
+                ensure_ascii=False,
+                separators=(",", ":"),
+            )
+            for function, e in sorted(functions.items())
+        ]
+        modules_text.append(f" {json.dumps(module)}: {{\n" + ",\n".join(rows) + "\n }")
+    lines.append(",\n".join(modules_text))
+    lines.append("}}")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def seed(work: Path, path: Path, modules_: list[str], retry_survivors: bool = False) -> int:
+    """Give a fresh work copy the recorded verdicts of ``modules_``, so mutmut skips them.
+
+    Writes mutmut's ``.meta`` file of each module: mutmut keeps the verdicts of the
+    functions whose source hash is unchanged and runs the mutants left without one (new
+    or changed functions).
+
+    Args:
+        work: A work copy from :func:`prepare` (before ``mutmut run``).
+        path: The record (:data:`RECORD`).
+        modules_: The modules of the run.
+        retry_survivors: Leave the survivors without a verdict, so they are run again
+            (after tests were added).
+
+    Returns:
+        The number of verdicts given.
+    """
+    kept = load_record(path)
+    results = record_results(kept)
+    given = 0
+    for module in modules_:
+        if module not in kept:
+            continue
+        codes = {
+            name: (None if retry_survivors and code in SURVIVED else code)
+            for name, code in results[module].items()
+        }
+        given += sum(code is not None for code in codes.values())
+        meta = work / "mutants" / (module + ".meta")
+        meta.parent.mkdir(parents=True, exist_ok=True)
+        meta.write_text(
+            json.dumps(
+                {
+                    "exit_code_by_key": codes,
+                    "hash_by_function_name": {f: e["hash"] for f, e in kept[module].items()},
+                    "durations_by_key": {},
+                    "estimated_durations_by_key": {},
+                },
+                ensure_ascii=False,
+            )
+        )
+    return given
 
 
 def listed(section: str) -> set[str]:
@@ -308,6 +453,42 @@ def summary(base: Path) -> list[str]:
     return unexplained
 
 
+def cheapest_first(tests: list[str], duration: dict[str, float]) -> list[str]:
+    """Order a mutant's tests so that ``pytest -x`` stops as early as it can.
+
+    Files are ordered by the time their selected tests take, and each file's tests by
+    their own time (mutmut's clean run measured both); a file's tests stay together, so
+    its module fixtures are built once.
+
+    Args:
+        tests: pytest node ids (``path::name[params]``).
+        duration: Seconds each test took in mutmut's clean run [s]; unknown ones count 0.
+
+    Returns:
+        The same node ids, reordered.
+    """
+    by_file: dict[str, list[str]] = {}
+    for test in tests:
+        by_file.setdefault(test.split("::", 1)[0], []).append(test)
+    files = sorted(by_file.values(), key=lambda ts: sum(duration.get(t, 0.0) for t in ts))
+    return [t for ts in files for t in sorted(ts, key=lambda t: duration.get(t, 0.0))]
+
+
+def run_mutmut(args: list[str]) -> None:
+    """``mutmut ARG ...``, each mutant's tests ordered by :func:`cheapest_first`."""
+    from mutmut.__main__ import cli
+    from mutmut.runners import harness
+
+    regular_run = harness.PytestRunner._pytest_args_regular_run
+
+    def ordered(self: harness.PytestRunner, tests: list[str]) -> list[str]:
+        return regular_run(self, cheapest_first(list(tests), harness.state().duration_by_test))
+
+    harness.PytestRunner._pytest_args_regular_run = ordered  # type: ignore[method-assign]
+    sys.argv = ["mutmut", *args]
+    cli()
+
+
 def print_diffs(base: Path, names: list[str]) -> None:
     """The changed lines of each mutant in ``names``, from the saved ``.survivors`` files."""
     wanted = set(names)
@@ -334,6 +515,9 @@ for name in sys.argv[1:]:
 
 def main() -> None:
     """The command line (see the module's docstring)."""
+    if sys.argv[1:2] == ["mutmut"]:
+        run_mutmut(sys.argv[2:])
+        return
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("modules")
@@ -351,6 +535,14 @@ def main() -> None:
     p = sub.add_parser("save")
     p.add_argument("work", type=Path)
     p.add_argument("results", type=Path)
+    p = sub.add_parser("record")
+    p.add_argument("work", type=Path)
+    p.add_argument("record", type=Path, nargs="?", default=RECORD)
+    p = sub.add_parser("seed")
+    p.add_argument("work", type=Path)
+    p.add_argument("modules", nargs="+")
+    p.add_argument("--record", type=Path, default=RECORD)
+    p.add_argument("--retry-survivors", action="store_true")
     p = sub.add_parser("summary")
     p.add_argument("base", type=Path, help="a run's mutants/ folder, or the saved results")
     p.add_argument("--list", action="store_true", help="print each unexplained survivor's diff")
@@ -364,6 +556,11 @@ def main() -> None:
         recheck(args.work, args.timeout, args.own_tests)
     elif args.command == "save":
         save(args.work, args.results)
+    elif args.command == "record":
+        record(args.work, args.record)
+    elif args.command == "seed":
+        given = seed(args.work, args.record, args.modules, args.retry_survivors)
+        print(f"    {given} verdicts from {args.record.name} kept (their functions unchanged)")
     else:
         unexplained = summary(args.base)
         if unexplained and args.list:
