@@ -12,6 +12,7 @@ import pinocchio as pin
 import pytest
 
 from pcontrol.errors import InvalidInputError
+from pcontrol.model.inertia import dynamic_parameters, pseudo_inertia
 from pcontrol.model.parameters import (
     LinkParameters,
     link_parameters,
@@ -201,3 +202,79 @@ def test_scales_bounds(seed):
     with pytest.raises(InvalidInputError) as info:
         parameter_scales(seed.model, huge)
     assert info.value.received == 1e200
+
+
+def lever_model():
+    """Three bodies: a centre of mass off the x axis (h_x = 0), one at the joint (h = 0),
+    one on the x axis; the first moments differ, to tell the bodies' slices apart."""
+    model = pin.Model()
+    for name, lever in (
+        ("off_axis", [0.0, 0.1, -0.05]),
+        ("at_joint", [0.0, 0.0, 0.0]),
+        ("on_axis", [0.3, 0.0, 0.0]),
+    ):
+        j = model.addJoint(model.njoints - 1, pin.JointModelRZ(), pin.SE3.Identity(), name)
+        inertia = pin.Inertia(2.0, np.array(lever), np.diag([0.1, 0.2, 0.25]))
+        model.appendBodyToJoint(j, inertia, pin.SE3.Identity())
+    return model
+
+
+def test_link_parameters_of_any_centre_of_mass():
+    """mass and centre of mass as built (c = h / m: the lever given to pin.Inertia), for a
+    first moment with h_x = 0 and for none at all."""
+    model = lever_model()
+    levers = ([0.0, 0.1, -0.05], [0.0, 0.0, 0.0], [0.3, 0.0, 0.0])
+    for link, lever in zip(link_parameters(model), levers, strict=True):
+        assert link.mass == 2.0
+        np.testing.assert_allclose(link.com, lever, rtol=1e-15, atol=1e-17)
+        np.testing.assert_allclose(link.inertia, np.diag([0.1, 0.2, 0.25]), atol=1e-15)
+
+
+def test_a_body_without_a_centre_of_mass_is_named_with_its_first_moment():
+    """The refusal names the body, its mass and its own first moment (not a neighbour's)."""
+    model = lever_model()
+    p = model_parameters(model)
+    p[10] = 0.0  # at_joint loses its mass and gets a first moment
+    p[11:14] = [0.25, -0.5, 0.125]
+    with pytest.raises(InvalidInputError) as info:
+        link_parameters(model, p)
+    err = info.value
+    assert (err.name, err.expected, err.received) == (
+        "p",
+        "bodies with a finite centre of mass and inertia",
+        "at_joint",
+    )
+    assert str(err) == (
+        "link_parameters: body 'at_joint' of p has no finite centre of mass or inertia "
+        "(mass 0, first moment [0.25, -0.5, 0.125])"
+    )
+
+
+def test_physical_steps_tolerance_and_refusals(seed):
+    """The tolerance reaches the bodies' test and bounds the armatures inclusively; it must
+    lie in [0, 1]; a malformed P is refused with its shape."""
+    from pcontrol.model.parameters import physical_steps
+
+    model, p = seed.model, seed.parameters
+    nb = model.njoints - 1
+    P = np.array([p, p, p])
+    P[1, 10 * nb] = -1e-3  # an armature exactly at the tolerance below: physical
+    # body 1 pushed to a smallest pseudo-inertia eigenvalue of -tolerance / 2 (relative)
+    J = pseudo_inertia(P[2, :10][None, :])[0]
+    eig, vec = np.linalg.eigh(J)
+    target = -0.5e-3 * np.abs(eig).max()
+    P[2, :10] = dynamic_parameters((J + (target - eig[0]) * np.outer(vec[:, 0], vec[:, 0]))[None])[
+        0
+    ]
+    want = [not physical_consistency(model, row, 1e-3) for row in P]
+    assert want == [True, True, True]
+    np.testing.assert_array_equal(physical_steps(model, P, tolerance=1e-3), want)
+    assert physical_steps(model, P).tolist() == [True, False, False]  # default 1e-12
+    for bad in (1.5, -0.1):
+        with pytest.raises(InvalidInputError) as info:
+            physical_steps(model, P, tolerance=bad)
+        assert info.value.name == "tolerance"
+    with pytest.raises(InvalidInputError) as info:
+        physical_steps(model, P[:, 1:])
+    n_p = P.shape[1]
+    assert (info.value.expected, info.value.received) == (f"(T, {n_p})", (3, n_p - 1))
