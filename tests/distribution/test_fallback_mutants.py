@@ -295,3 +295,33 @@ def test_finite_result_scale_of_the_fallback_residual():
     assert 0.0 < d.motion_residual <= 1e-6
     # the same torques judged against a unit scale would fail: the tolerance is relative
     assert d.motion_residual > 1e3 * 1e-12
+
+
+def test_damped_distribution_near_the_largest_float_is_quiet():
+    """u near the largest float: the solver's overflowing arithmetic raises no warning, the
+    torques stay finite; a held actuator at 1e308 fails quietly to zero clipped; a residual
+    that overflows names J_a or u with its value."""
+    J = np.array([[1.0, 0.2], [0.3, 1.0], [0.5, 0.5]])
+    inf = np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d = damped_distribution(J, [1e308, -1e308], [-inf] * 3, [inf] * 3, 0.1)
+        assert d.status is DistributionStatus.DAMPED
+        assert np.isfinite(d.tau_a).all()
+        held = damped_distribution(J, [1.0, 1.0], [1e308, -inf, -inf], [1e308, inf, inf], 0.1)
+        assert held.status is DistributionStatus.SOLVER_FAILED
+        assert held.tau_a.tolist() == [1e308, 0.0, 0.0]
+        for J_a, u, lower, upper, name in (
+            # J_a^T tau itself overflows
+            (1e300 * J, [1.0, 1.0], [1e10, -inf, -inf], [1e10, inf, inf], "J_a"),
+            # J_a^T tau finite, u of the opposite sign
+            (np.diag([1e308, 1e308, 0.0])[:, :2], [-1e308, 0.0], [1.0] * 3, [1.0] * 3, "u"),
+        ):
+            with pytest.raises(InvalidInputError, match=f"overflows \\({name} too large") as info:
+                damped_distribution(J_a, u, lower, upper, 0.1)
+            err = info.value
+            assert (err.name, err.expected, err.received) == (
+                name,
+                "a finite motion residual",
+                inf,
+            )

@@ -7,6 +7,8 @@ the reprs, and the context (name, expected, received) of every error.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -270,3 +272,27 @@ def test_reprs():
     assert f"gamma=[{d.gamma[0]:.4g}]" in text
     e = QuadraticProgram("osqp")(p)
     assert "method='qp', solver='osqp', tau_a=" in repr(e)
+
+
+def test_an_overflowing_objective_is_refused_quietly():
+    """Squares that overflow (in W's term, or G tau = inf - inf in the force term) give an
+    error naming tau with its value, and no warning on the way."""
+    J = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    for W, G, tau in (
+        ([1.0, 2.0, 3.0], [[1.0, 0.0, 0.0]], [1e200, 0.0, 0.0]),
+        ([1e-300] * 3, [[1e200, 1e200, 0.0]], [1e200, -1e200, 0.0]),
+    ):
+        p = DistributionProblem.build(J, [0.1, 0.2], W=W, G=G, g=[1.0])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with pytest.raises(InvalidInputError) as info:
+                p.objective(tau)
+        err = info.value
+        assert str(err) == (
+            f"the objective overflows at tau = {brief(tau)} (its squares are not finite)"
+        )
+        assert (err.name, err.expected, err.received) == (
+            "tau",
+            "torques whose objective is finite",
+            brief(tau),
+        )
