@@ -23,10 +23,15 @@
     ``mutmut ARG ...`` with each mutant's tests run cheapest file first, fastest test
     first within a file (:func:`cheapest_first`): a killed mutant costs its fastest
     failing test, not the whole list in mutmut's arbitrary (set) order.
+``python scripts/mutation_tools.py stamp [BASE]``
+    Every mutant docs/testing.md lists, stamped with its function's source hash in
+    ``BASE`` (default the record) into ``docs/mutation-classified.json``: run once the
+    listed mutants were checked against their current changes.
 ``python scripts/mutation_tools.py summary BASE [--list]``
-    Per module of ``BASE`` (a run's ``WORK/mutants``, or ``RESULTS``): killed, survived,
-    equivalent (the mutants listed in docs/testing.md), the score over the non-equivalent
-    ones; ``--list`` prints the changes of the survivors docs/testing.md does not explain.
+    Per module of ``BASE`` (a run's ``WORK/mutants``, ``RESULTS``, or the record): killed,
+    survived, equivalent (the mutants listed in docs/testing.md and stamped on their
+    function's current source), the score over the non-equivalent ones; ``--list`` prints
+    the changes of the survivors docs/testing.md does not explain.
     Exit status 1 when there are such survivors.
 
 The run itself is ``mutmut run`` in ``WORK`` (scripts/mutation.sh). Documented in
@@ -224,6 +229,58 @@ def record_results(record: dict[str, dict[str, dict]]) -> dict[str, dict[str, in
     return found
 
 
+STAMPS = ROOT / "docs" / "mutation-classified.json"
+"""The source hash of each listed mutant's function when it was classified (:func:`stamp`)."""
+
+
+def _hashes(base: Path) -> dict[str, str]:
+    """The source hash of every function (by its mutants' name prefix) under ``base``."""
+    if base.suffix == ".json":
+        modules = {m: {f: e["hash"] for f, e in fs.items()} for m, fs in load_record(base).items()}
+    else:
+        modules = {
+            str(meta.relative_to(base))[: -len(".meta")]: json.loads(meta.read_text()).get(
+                "hash_by_function_name", {}
+            )
+            for meta in sorted(base.glob("pcontrol/**/*.py.meta"))
+        }
+    return {
+        module.replace("/", ".")[: -len(".py")] + "." + function: digest
+        for module, functions in modules.items()
+        for function, digest in functions.items()
+    }
+
+
+def _function_of(name: str) -> str:
+    """``pcontrol.x.y.f`` of the mutant ``pcontrol.x.y.f__mutmut_N``."""
+    return name.rsplit("__mutmut_", 1)[0]
+
+
+def stamp(base: Path, path: Path = STAMPS) -> int:
+    """Stamp every mutant docs/testing.md lists with its function's current source hash.
+
+    Run after the listed mutants were checked against their current changes: a listed
+    mutant whose function changed later (its number may now name another change) no
+    longer counts as explained (:func:`summary`) until it is checked and stamped again.
+
+    Returns:
+        The number of listed mutants stamped (those of functions ``base`` knows).
+    """
+    hashes = _hashes(base)
+    names = listed("equivalent") | listed("survived")
+    stamps = {n: hashes[_function_of(n)] for n in sorted(names) if _function_of(n) in hashes}
+    path.write_text(json.dumps(stamps, indent=0, ensure_ascii=False) + "\n", encoding="utf-8")
+    return len(stamps)
+
+
+def _checked(base: Path, names: set[str], path: Path = STAMPS) -> tuple[set[str], set[str]]:
+    """``names`` split into those stamped with their function's current hash, and the rest."""
+    stamps = json.loads(path.read_text()) if path.exists() else {}
+    hashes = _hashes(base)
+    good = {n for n in names if n in stamps and stamps[n] == hashes.get(_function_of(n))}
+    return good, names - good
+
+
 def _number(item: tuple[str, int]) -> int:
     return int(item[0])
 
@@ -411,10 +468,14 @@ def _toml_list(pyproject: Path, key: str) -> list[str]:
 def summary(base: Path) -> list[str]:
     """Print the score per module of the verdicts under ``base``.
 
+    A listed mutant counts as equivalent or explained only while its function's source is
+    the one it was classified on (:func:`stamp`).
+
     Returns:
-        The survivors that docs/testing.md does not list as equivalent.
+        The survivors that docs/testing.md does not explain.
     """
-    equivalent, explained = listed("equivalent"), listed("survived")
+    equivalent, stale_equivalent = _checked(base, listed("equivalent"))
+    explained, stale_explained = _checked(base, listed("survived"))
     rows = []
     unexplained = []
     total: Counter[str] = Counter()
@@ -444,12 +505,14 @@ def summary(base: Path) -> list[str]:
             + (f"  ({c['not run']} not run)" if c["not run"] else "")
         )
     found = _results(base)
-    known = {n for codes in found.values() for n in codes}
-    prefixes = tuple(m.replace("/", ".")[: -len(".py")] + "." for m in found)
-    stale = sorted(n for n in (equivalent | explained) - known if n.startswith(prefixes))
-    if stale:
-        print(f"docs/testing.md lists {len(stale)} mutants that no longer exist (renumbered?):")
-        print("\n".join(f"    {n}" for n in stale))
+    survivors = {n for codes in found.values() for n, c in codes.items() if c in SURVIVED}
+    unchecked = sorted((stale_equivalent | stale_explained) & survivors)
+    if unchecked:
+        print(
+            f"docs/testing.md lists {len(unchecked)} of these survivors from before their "
+            "function changed (their numbers may name other changes now): counted as not "
+            "explained until checked and stamped (mutation_tools.py stamp)"
+        )
     return unexplained
 
 
@@ -543,6 +606,8 @@ def main() -> None:
     p.add_argument("modules", nargs="+")
     p.add_argument("--record", type=Path, default=RECORD)
     p.add_argument("--retry-survivors", action="store_true")
+    p = sub.add_parser("stamp")
+    p.add_argument("base", type=Path, nargs="?", default=RECORD)
     p = sub.add_parser("summary")
     p.add_argument("base", type=Path, help="a run's mutants/ folder, or the saved results")
     p.add_argument("--list", action="store_true", help="print each unexplained survivor's diff")
@@ -556,6 +621,8 @@ def main() -> None:
         recheck(args.work, args.timeout, args.own_tests)
     elif args.command == "save":
         save(args.work, args.results)
+    elif args.command == "stamp":
+        print(f"    {stamp(args.base)} listed mutants stamped with their function's hash")
     elif args.command == "record":
         record(args.work, args.record)
     elif args.command == "seed":

@@ -87,3 +87,16 @@ def test_a_mutant_name_of_another_module_is_refused(tools, tmp_path):
     _meta(work / "mutants" / (M + ".meta"), {"pcontrol.model.robot.x_f__mutmut_1": 1}, {})
     with pytest.raises(SystemExit, match=r"not a mutant name of pcontrol/model/state\.py"):
         tools.record(work, tmp_path / "verdicts.json")
+
+
+def test_a_listed_mutant_counts_only_on_the_source_it_was_classified_on(tools, tmp_path):
+    work, stamps = tmp_path / "work", tmp_path / "classified.json"
+    meta = work / "mutants" / (M + ".meta")
+    names = {P + "x_f__mutmut_1", P + "x_g__mutmut_2"}
+    _meta(meta, dict.fromkeys(names, 0), {"x_f": "a", "x_g": "b"})
+    base = work / "mutants"
+    stamps.write_text(json.dumps({P + "x_f__mutmut_1": "a", P + "x_g__mutmut_2": "old"}))
+    good, stale = tools._checked(base, names, stamps)
+    assert (good, stale) == ({P + "x_f__mutmut_1"}, {P + "x_g__mutmut_2"})
+    tools.record(work, tmp_path / "verdicts.json")  # the record gives the same hashes
+    assert tools._checked(tmp_path / "verdicts.json", names, stamps) == (good, stale)
