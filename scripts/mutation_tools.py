@@ -48,6 +48,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 from collections import Counter
 from pathlib import Path
 
@@ -156,6 +157,16 @@ def _set_key(section: str, key: str, values: list[str]) -> str:
     return pattern.sub(lambda _m: f"{key} = {json.dumps(values)}\n", section, count=1)
 
 
+def read_meta(meta: Path) -> dict:
+    """A mutmut ``.meta`` file; read again when a running mutmut was writing it."""
+    for _ in range(50):
+        try:
+            return json.loads(meta.read_text())
+        except json.JSONDecodeError:
+            time.sleep(0.1)
+    return json.loads(meta.read_text())
+
+
 def _results(base: Path) -> dict[str, dict[str, int | None]]:
     """Exit code per mutant, per module, from the ``.meta`` files under ``base``.
 
@@ -166,7 +177,7 @@ def _results(base: Path) -> dict[str, dict[str, int | None]]:
     found = {}
     for meta in sorted(base.glob("pcontrol/**/*.py.meta")):
         module = str(meta.relative_to(base))[: -len(".meta")]
-        found[module] = json.loads(meta.read_text())["exit_code_by_key"]
+        found[module] = read_meta(meta)["exit_code_by_key"]
     return found
 
 
@@ -239,7 +250,7 @@ def _hashes(base: Path) -> dict[str, str]:
         modules = {m: {f: e["hash"] for f, e in fs.items()} for m, fs in load_record(base).items()}
     else:
         modules = {
-            str(meta.relative_to(base))[: -len(".meta")]: json.loads(meta.read_text()).get(
+            str(meta.relative_to(base))[: -len(".meta")]: read_meta(meta).get(
                 "hash_by_function_name", {}
             )
             for meta in sorted(base.glob("pcontrol/**/*.py.meta"))
@@ -295,7 +306,7 @@ def record(work: Path, path: Path) -> None:
     kept = load_record(path)
     for meta in sorted((work / "mutants").glob("pcontrol/**/*.py.meta")):
         module = str(meta.relative_to(work / "mutants"))[: -len(".meta")]
-        data = json.loads(meta.read_text())
+        data = read_meta(meta)
         old = kept.get(module, {})
         functions: dict[str, dict] = {
             function: {"hash": digest, "exit": {}}
@@ -453,7 +464,7 @@ def recheck(work: Path, timeout: float, own: bool = False) -> None:
             killed.add(name)
     for module, codes in results.items():
         meta = work / "mutants" / (module + ".meta")
-        data = json.loads(meta.read_text())
+        data = read_meta(meta)
         for name in killed & set(codes):
             data["exit_code_by_key"][name] = 1
         meta.write_text(json.dumps(data))
