@@ -219,8 +219,9 @@ def _split(module: str, name: str) -> tuple[str, str]:
 def load_record(path: Path) -> dict[str, dict[str, dict]]:
     """The record at ``path``: per module, per function, its source hash and verdicts.
 
-    ``{module: {function: {"hash": str, "exit": {number: exit code}}}}``; empty when
-    ``path`` does not exist.
+    ``{module: {function: {"hash": str, "n": its mutants, "exit": {number: exit code}}}}``
+    (mutmut numbers a function's mutants 1 to n; those without a verdict are absent);
+    empty when ``path`` does not exist.
     """
     if not path.exists():
         return {}
@@ -228,14 +229,17 @@ def load_record(path: Path) -> dict[str, dict[str, dict]]:
 
 
 def record_results(record: dict[str, dict[str, dict]]) -> dict[str, dict[str, int | None]]:
-    """The record's verdicts as :func:`_results` gives a run's: exit code per mutant name."""
+    """The record's verdicts as :func:`_results` gives a run's: exit code per mutant name.
+
+    None for the mutants not run.
+    """
     found: dict[str, dict[str, int | None]] = {}
     for module, functions in sorted(record.items()):
         prefix = module.replace("/", ".")[: -len(".py")] + "."
         found[module] = {
-            f"{prefix}{function}__mutmut_{number}": code
+            f"{prefix}{function}__mutmut_{number}": entry["exit"].get(str(number))
             for function, entry in functions.items()
-            for number, code in entry["exit"].items()
+            for number in range(1, entry["n"] + 1)
         }
     return found
 
@@ -309,12 +313,13 @@ def record(work: Path, path: Path) -> None:
         data = read_meta(meta)
         old = kept.get(module, {})
         functions: dict[str, dict] = {
-            function: {"hash": digest, "exit": {}}
+            function: {"hash": digest, "n": 0, "exit": {}}
             for function, digest in sorted(data["hash_by_function_name"].items())
         }
         for name, code in data["exit_code_by_key"].items():
             function, number = _split(module, name)
-            entry = functions.setdefault(function, {"hash": None, "exit": {}})
+            entry = functions.setdefault(function, {"hash": None, "n": 0, "exit": {}})
+            entry["n"] = max(entry["n"], int(number))
             if code is None and old.get(function, {}).get("hash") == entry["hash"]:
                 code = old[function]["exit"].get(number)
             if code is not None:
@@ -327,7 +332,11 @@ def record(work: Path, path: Path) -> None:
         rows = [
             f"  {json.dumps(function, ensure_ascii=False)}: "
             + json.dumps(
-                {"hash": e["hash"], "exit": dict(sorted(e["exit"].items(), key=_number))},
+                {
+                    "hash": e["hash"],
+                    "n": e["n"],
+                    "exit": dict(sorted(e["exit"].items(), key=_number)),
+                },
                 ensure_ascii=False,
                 separators=(",", ":"),
             )
@@ -476,7 +485,29 @@ def _toml_list(pyproject: Path, key: str) -> list[str]:
     return list(tomllib.loads(pyproject.read_text())["tool"]["mutmut"][key])
 
 
-def summary(base: Path) -> list[str]:
+def _markdown_table(rows: list[tuple[str, Counter[str]]]) -> None:
+    """docs/testing.md's table: a row per module, per subpackage (bold), the core."""
+    keys = ("killed", "equivalent", "survived", "not run")
+
+    def row(label: str, c: Counter[str], bold: bool = False) -> str:
+        live = c["killed"] + c["survived"]
+        score = f"{100.0 * c['killed'] / live:.1f} %" if live else "-"
+        score = f"**{score}**" if bold else score
+        cells = " | ".join(str(c[k]) for k in keys)
+        return f"| {label} | {sum(c[k] for k in keys)} | {cells} | {score} |"
+
+    print("| module | mutants | killed | equivalent | survived | not run | score |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    groups: dict[str, Counter[str]] = {}
+    for module, c in rows[:-1]:
+        print(row(f"`{module}`", c))
+        groups.setdefault(str(Path(module).parent), Counter()).update(c)
+    for group, c in groups.items():
+        print(row(f"**{group}/**", c, bold=True))
+    print(row("**the core**", rows[-1][1], bold=True))
+
+
+def summary(base: Path, markdown: bool = False) -> list[str]:
     """Print the score per module of the verdicts under ``base``.
 
     A listed mutant counts as equivalent or explained only while its function's source is
@@ -506,8 +537,11 @@ def summary(base: Path) -> list[str]:
         total += count
         rows.append((module, count))
     rows.append(("total", total))
-    print(f"{'module':42} {'mutants':>7} {'killed':>7} {'equiv.':>7} {'surv.':>7} {'score':>7}")
-    for module, c in rows:
+    if markdown:
+        _markdown_table(rows)
+    else:
+        print(f"{'module':42} {'mutants':>7} {'killed':>7} {'equiv.':>7} {'surv.':>7} {'score':>7}")
+    for module, c in [] if markdown else rows:
         live = c["killed"] + c["survived"]
         score = f"{100.0 * c['killed'] / live:.1f}%" if live else "-"
         print(
@@ -622,6 +656,7 @@ def main() -> None:
     p = sub.add_parser("summary")
     p.add_argument("base", type=Path, help="a run's mutants/ folder, or the saved results")
     p.add_argument("--list", action="store_true", help="print each unexplained survivor's diff")
+    p.add_argument("--markdown", action="store_true", help="the table of docs/testing.md")
     args = parser.parse_args()
     if args.command == "modules":
         for path in modules(args.paths, args.base):
@@ -640,7 +675,7 @@ def main() -> None:
         given = seed(args.work, args.record, args.modules, args.retry_survivors)
         print(f"    {given} verdicts from {args.record.name} kept (their functions unchanged)")
     else:
-        unexplained = summary(args.base)
+        unexplained = summary(args.base, args.markdown)
         if unexplained and args.list:
             print_diffs(args.base, unexplained)
         if unexplained:

@@ -52,15 +52,18 @@ def test_record_then_seed_gives_back_the_verdicts_of_unchanged_functions(tools, 
     _meta(work / "mutants" / (M + ".meta"), codes, {"xǁStateǁdamped": "h1", "x_helper": "h2"})
     tools.record(work, record)
     kept = tools.load_record(record)
-    assert kept[M]["xǁStateǁdamped"] == {"hash": "h1", "exit": {"1": 1, "2": 0}}
-    assert kept[M]["x_helper"] == {"hash": "h2", "exit": {"10": 33}}  # no verdict: not kept
+    assert kept[M]["xǁStateǁdamped"] == {"hash": "h1", "n": 2, "exit": {"1": 1, "2": 0}}
+    # mutmut numbers a function's mutants 1..n: n is the highest; no verdict, not kept
+    assert kept[M]["x_helper"] == {"hash": "h2", "n": 10, "exit": {"10": 33}}
     assert list(kept[M]["x_helper"]["exit"]) == ["10"]
 
     fresh = tmp_path / "fresh"
     assert tools.seed(fresh, record, [M, "pcontrol/model/robot.py"]) == 3
     meta = json.loads((fresh / "mutants" / (M + ".meta")).read_text())
     assert meta["hash_by_function_name"] == {"xǁStateǁdamped": "h1", "x_helper": "h2"}
-    assert meta["exit_code_by_key"] == {k: v for k, v in codes.items() if v is not None}
+    given = {k: v for k, v in meta["exit_code_by_key"].items() if v is not None}
+    assert given == {k: v for k, v in codes.items() if v is not None}
+    assert len(meta["exit_code_by_key"]) == 2 + 10  # x_helper's 1..10, nine not run
     assert not (fresh / "mutants" / "pcontrol/model/robot.py.meta").exists()
     # after tests were added, the survivors (0, 33) are run again
     assert tools.seed(tmp_path / "retry", record, [M], retry_survivors=True) == 1
@@ -75,9 +78,12 @@ def test_record_keeps_an_unchanged_functions_verdict_that_a_run_left_open(tools,
     _meta(meta, {P + "x_f__mutmut_1": None, P + "x_g__mutmut_1": None}, {"x_f": "a", "x_g": "c"})
     tools.record(work, record)
     kept = tools.load_record(record)
-    assert kept[M] == {"x_f": {"hash": "a", "exit": {"1": 1}}, "x_g": {"hash": "c", "exit": {}}}
+    assert kept[M] == {
+        "x_f": {"hash": "a", "n": 1, "exit": {"1": 1}},
+        "x_g": {"hash": "c", "n": 1, "exit": {}},
+    }
     results = tools.record_results(kept)
-    assert results == {M: {P + "x_f__mutmut_1": 1}}
+    assert results == {M: {P + "x_f__mutmut_1": 1, P + "x_g__mutmut_1": None}}
     # and the summary reads the record like a run's folder
     assert tools._results(record) == results
 
