@@ -5,11 +5,12 @@
 ``python scripts/mutation_tools.py prepare WORK MODULE ...``
     A copy of the project in ``WORK`` whose ``[tool.mutmut]`` mutates only ``MODULE ...``
     against their own tests (:data:`TESTS`).
-``python scripts/mutation_tools.py recheck WORK [--own-tests]``
+``python scripts/mutation_tools.py recheck WORK [--own-tests] [--names FILE]``
     Every surviving mutant re-run against the whole test selection (mutmut runs only the
     tests that called the mutated function, and a session fixture's calls count for the
     first test that asked for it); ``--own-tests``: against the module's own test files
-    (``tests/<subpackage>/test_<module>*.py``) only, much faster.
+    (``tests/<subpackage>/test_<module>*.py``) only, much faster; ``--names FILE``: only
+    the survivors named in FILE (one a line).
 ``python scripts/mutation_tools.py save WORK RESULTS``
     A run's verdicts and its survivors' diffs kept in ``RESULTS`` (runs accumulate).
 ``python scripts/mutation_tools.py record WORK [RECORD]``
@@ -416,7 +417,7 @@ def own_tests(work: Path, module: str) -> list[str]:
     return found + (EXTRA_TESTS.get(module, []) if found else [])
 
 
-def recheck(work: Path, timeout: float, own: bool = False) -> None:
+def recheck(work: Path, timeout: float, own: bool = False, names: set[str] | None = None) -> None:
     """Re-run each survivor against the whole test selection; record the kills.
 
     As mutmut does: the tests are imported once, then one forked process per mutant runs
@@ -429,11 +430,15 @@ def recheck(work: Path, timeout: float, own: bool = False) -> None:
             (:func:`own_tests`; the whole selection for a module without any): much
             faster on ``tests/model`` (~7,000 tests, 18 s a survivor), at the price of
             missing a kill by another module's tests.
+        names: Only these survivors (e.g. those that new tests aim at).
     """
     selection = _toml_list(work / "pyproject.toml", "pytest_add_cli_args_test_selection")
     results = _results(work / "mutants")
     survivors = [
-        (module, n) for module, codes in results.items() for n, c in codes.items() if c in SURVIVED
+        (module, n)
+        for module, codes in results.items()
+        for n, c in codes.items()
+        if c in SURVIVED and (names is None or n in names)
     ]
     if not survivors:
         return
@@ -640,6 +645,7 @@ def main() -> None:
     p.add_argument(
         "--own-tests", action="store_true", help="each module's own test files only (faster)"
     )
+    p.add_argument("--names", type=Path, help="a file of survivors' names, one a line: only these")
     p = sub.add_parser("save")
     p.add_argument("work", type=Path)
     p.add_argument("results", type=Path)
@@ -664,7 +670,8 @@ def main() -> None:
     elif args.command == "prepare":
         prepare(args.work, args.modules)
     elif args.command == "recheck":
-        recheck(args.work, args.timeout, args.own_tests)
+        names = set(args.names.read_text().split()) if args.names else None
+        recheck(args.work, args.timeout, args.own_tests, names)
     elif args.command == "save":
         save(args.work, args.results)
     elif args.command == "stamp":
