@@ -265,10 +265,10 @@ class SimulationLoops:
     def _run_reduced_compiled(self, theta, theta_dot, n_steps, period, log, progress):
         """``_run_sampled`` on the compiled reduced plant (same sequence of evaluations)."""
         plant = ReducedPlant(self.plant, self.plant_step, wrenches=self._wrenches)
-        plant.start(self._guess, theta_dot)
         tau_prev = np.zeros(self.plant.n_a)
         sensor = self._sensor if self.faults is not None else None  # None: exact
         try:
+            plant.start(self._guess, theta_dot)  # evaluates the wrenches at t = 0
             with self._progress(n_steps, progress) as bar:
                 for k in range(n_steps + 1):
                     t = k * period
@@ -411,7 +411,6 @@ class SimulationLoops:
         """
         ctrl, h, m = self.controller, self.plant_step, self.plant.m
         plant = ReducedPlant(self.plant, h, wrenches=self._wrenches)
-        plant.start(self._guess, theta_dot)
         n_x = ctrl.internal_state.size
         y = np.concatenate([theta, theta_dot, ctrl.internal_state])
         last_force: list[np.ndarray | None] = [None]
@@ -432,6 +431,7 @@ class SimulationLoops:
             return np.concatenate([z[m : 2 * m], theta_ddot, x_dot])
 
         try:
+            plant.start(self._guess, theta_dot)  # evaluates the wrenches at t = 0
             with self._progress(n_steps, progress) as bar:
                 for k in range(n_steps + 1):
                     t = k * h

@@ -217,3 +217,179 @@ def test_plant_failures_are_named():
     assert other.message == "integrating to t = 0.25 s: LinAlgError: singular"
     left = plant_failure(pcontrol.AssemblyError("no", residual=1.0), finite, 0.25)
     assert left.reason == "left_workspace"
+
+
+def _mujoco_run(robot, tau, duration, plant_step=5e-3, **kw):
+    pytest.importorskip("mujoco")
+    ctrl = OpenLoop(robot, np.full(3, tau), trajectory=pcontrol.paper_trajectory())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pcontrol.ClosureWarning)
+        sim = Simulator(robot, ctrl, plant_model="mujoco", plant_step=plant_step, **kw)
+        return sim.run(duration)
+
+
+@pytest.mark.parametrize("threshold", [0.017, 0.012])
+def test_the_mujoco_loop_holds_wrenches_per_step_and_stops_on_a_bad_one(seed_robot, threshold):
+    """Period 10 ms, MuJoCo step 5 ms: the wrench is evaluated at each MuJoCo step's start
+    (t_k, t_k + 5 ms); a NaN wrench after ``threshold`` stops the run as a plant error at
+    the end of the period being integrated (t = 0.02 s, at the sample or in the step)."""
+    from pcontrol.simulation.wrenches import ExternalWrench
+
+    times = []
+
+    def wrench(motion):
+        times.append(motion.t)
+        return np.full(6, np.nan) if motion.t > threshold else np.zeros(6)
+
+    res = _mujoco_run(seed_robot, 0.0, 0.05, wrenches=[ExternalWrench("tip3", wrench)])
+    grid = [0.0, 0.005, 0.01, 0.015, 0.02]
+    np.testing.assert_allclose(times, grid[: 5 if threshold > 0.015 else 4], rtol=0, atol=1e-15)
+    stop = res.termination
+    assert (stop.reason, stop.time, stop.error) == ("plant_error", 0.02, "InvalidInputError")
+    assert stop.message.startswith("integrating to t = 0.02 s: InvalidInputError: wrench")
+    np.testing.assert_array_equal(res.t, [0.0, 0.01])
+
+
+def test_a_mujoco_plant_blowing_up_stops_as_non_finite(seed_robot):
+    """1e3 N m on every actuator (no limits, MuJoCo step 1 ms): after the second period
+    the state is beyond 1e6 (and below MuJoCo's own 1e10 reset): non_finite at the
+    period's end, 0.02 s."""
+    res = _mujoco_run(seed_robot.with_torque_limits(np.inf), 1e3, 0.05, 1e-3)
+    stop = res.termination
+    assert (stop.reason, stop.time, stop.error) == ("non_finite", 0.02, None)
+    assert stop.message == (
+        "the plant's state is not finite integrating to t = 0.02 s (at t = 0.02 s)"
+    )
+    np.testing.assert_array_equal(res.t, [0.0, 0.01])
+
+
+def test_a_mujoco_plant_opening_its_loops_stops_as_left_workspace(seed_robot):
+    """3e3 N m (MuJoCo step 1 ms): the soft loops open by 0.56 m within the first period:
+    left_workspace at the sample that sees it, t = 0.01 s."""
+    res = _mujoco_run(seed_robot.with_torque_limits(np.inf), 3e3, 0.05, 1e-3)
+    stop = res.termination
+    assert (stop.reason, stop.time) == ("left_workspace", 0.01)
+    assert stop.message.startswith("the loops opened: closure residual ")
+    assert "> 0.001 at t = 0.01 s (the plant left" in stop.message
+
+
+def test_the_mujoco_loop_shows_its_progress(seed_robot, capsys):
+    _mujoco_run(seed_robot, 0.0, 0.03)
+    assert capsys.readouterr().err == ""
+    pytest.importorskip("mujoco")
+    ctrl = OpenLoop(seed_robot, np.zeros(3), trajectory=pcontrol.paper_trajectory())
+    Simulator(seed_robot, ctrl, plant_model="mujoco", plant_step=5e-3).run(0.03, progress=True)
+    assert "open_loop:   0%|          | 0/3 [" in capsys.readouterr().err  # 3 steps
+
+
+_LOOPS = {
+    "pinocchio": dict(plant_model="constraint_dynamics", jit=False),
+    "continuous_compiled": dict(continuous=True, jit=True),
+    "continuous_reference": dict(continuous=True, jit=False),
+}
+
+
+# every loop, the compiled reduced ones too: they start their plant (which evaluates the
+# wrenches at t = 0) inside the part of the run whose failures become a termination
+_BAD_WRENCH = [
+    (loop, threshold)
+    for loop in (*_LOOPS, "reduced_compiled", "reduced_reference")
+    for threshold in (-1.0, 0.012, 0.017)
+]
+_LOOPS_AND_REDUCED = {
+    **_LOOPS,
+    "reduced_compiled": dict(plant_model="reduced", jit=True),
+    "reduced_reference": dict(plant_model="reduced", jit=False),
+}
+
+
+@pytest.mark.parametrize(("loop", "threshold"), _BAD_WRENCH)
+def test_a_bad_wrench_stops_the_run_as_a_plant_error(seed_robot, loop, threshold):
+    """A NaN wrench after ``threshold`` [s] (step 5 ms; control period 10 ms, or every
+    step in continuous time): a plant error at the end of the period (step) being
+    integrated when it struck, the samples before it logged: at once at t = 0; at the
+    stage 12.5 ms (continuous: the step ending at 15 ms; sampled: the period ending at
+    20 ms); at the stage 17.5 ms (both: 20 ms)."""
+    from pcontrol.simulation.wrenches import ExternalWrench
+
+    def wrench(motion):
+        return np.full(6, np.nan) if motion.t > threshold else np.zeros(6)
+
+    ctrl = OpenLoop(seed_robot, np.zeros(3), trajectory=pcontrol.paper_trajectory())
+    sim = Simulator(
+        seed_robot, ctrl, plant_step=5e-3, wrenches=[ExternalWrench("tip3", wrench)],
+        **_LOOPS_AND_REDUCED[loop],
+    )  # fmt: skip
+    res = sim.run(0.05)
+    continuous = loop.startswith("continuous")
+    end = {-1.0: 0.0, 0.012: 0.015 if continuous else 0.02, 0.017: 0.02}[threshold]
+    stop = res.termination
+    assert (stop.reason, stop.error) == ("plant_error", "InvalidInputError")
+    assert stop.time == pytest.approx(end, abs=1e-15)
+    assert stop.message.startswith(f"integrating to t = {end:g} s: InvalidInputError: wrench")
+    samples = np.arange(0.0, end - 1e-9, 5e-3 if continuous else 1e-2)
+    np.testing.assert_allclose(res.t, samples, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("loop", list(_LOOPS))
+def test_each_loop_shows_its_progress(seed_robot, loop, capsys):
+    """0.03 s: 3 control periods of 10 ms, or 6 steps of 5 ms in continuous time."""
+    ctrl = OpenLoop(seed_robot, np.zeros(3), trajectory=pcontrol.paper_trajectory())
+    sim = Simulator(seed_robot, ctrl, plant_step=5e-3, **_LOOPS[loop])
+    sim.run(0.03)
+    assert capsys.readouterr().err == ""
+    sim.run(0.03, progress=True)
+    steps = 3 if loop == "pinocchio" else 6
+    assert f"open_loop:   0%|          | 0/{steps} [" in capsys.readouterr().err
+
+
+def test_the_pinocchio_loop_integrates_an_unbounded_joint_on_its_manifold(seed_robot, tmp_path):
+    """phi3 a URDF continuous joint (q = (cos, sin)): the same motion as with phi3 a
+    revolute (the same mechanism), to rounding."""
+    from pcontrol.robots import robot_directory
+
+    text = (robot_directory() / "redundant_2dof.urdf").read_text()
+    for old, new in (
+        ('<joint name="phi3" type="revolute">', '<joint name="phi3" type="continuous">'),
+        ('<pcontrol:joint name="phi3" position="1.3868"/>', ""),
+    ):
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "unbounded.urdf"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pcontrol.errors.AssemblyModeWarning)
+        unbounded = pcontrol.load_robot(path)
+    assert unbounded.nq == unbounded.n + 1
+    runs = []
+    for robot in (unbounded, seed_robot):
+        ctrl = OpenLoop(robot, np.full(3, 0.1), trajectory=pcontrol.paper_trajectory())
+        sim = Simulator(robot, ctrl, plant_model="constraint_dynamics", plant_step=5e-3, jit=False)
+        runs.append(sim.run(0.05))
+    assert runs[0].termination.completed
+    np.testing.assert_allclose(runs[0].theta, runs[1].theta, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(runs[0].theta_dot, runs[1].theta_dot, rtol=0, atol=1e-10)
+
+
+def test_a_law_on_another_robot_object_runs_alike_in_both_continuous_loops(seed_robot):
+    """The controller's robot has other torque limits (another object, the plant's
+    kinematics): the reference continuous loop gives the law its own robot's state, as
+    the compiled loop does: the same run to rounding."""
+    traj = pcontrol.paper_trajectory()
+    wrong = pcontrol.perturb_parameters(seed_robot.model, relative_error=0.2, seed=1)
+    own = seed_robot.with_torque_limits(0.8)
+    assert own is not seed_robot
+
+    runs = []
+    for jit in (True, False):  # not _both: it pops its plant= on the first run
+        ctrl = AdaptiveHybridController(own, traj, wrong, jit=jit)
+        sim = Simulator(seed_robot, ctrl, continuous=True, jit=jit)
+        assert sim.plant is seed_robot
+        runs.append(sim.run(0.03))
+    a, b = runs
+    assert a.termination.completed
+    assert b.termination.completed
+    for name in ("theta", "theta_dot", "tau_a", "p_hat"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.abs(x - y).max() <= 1e-10 * max(1.0, np.abs(x).max()), name
+    assert np.abs(a.tau_a).max() <= 0.8 + 1e-12

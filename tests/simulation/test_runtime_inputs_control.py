@@ -129,8 +129,16 @@ def _open_loop(**kw: Any) -> Any:
 
 
 def _wrench_run(wrench: Any) -> Any:
+    """A run with ``wrench``: a wrench refused when the run starts stops it at t = 0 with
+    the refusal as its termination (a run returns, it does not raise), raised here as the
+    error the catalogue checks."""
     sim = pcontrol.Simulator(ROBOT, _ctrl(period=0.01), wrenches=wrench)
-    return sim.run(0.02)
+    result = sim.run(0.02)
+    stop = result.termination
+    if stop.reason == "plant_error":
+        assert (stop.time, result.t.size, stop.error) == (0.0, 0, "InvalidInputError"), stop
+        raise pcontrol.InvalidInputError(stop.message)
+    return result
 
 
 def _inverse(**kw: Any) -> Any:
