@@ -111,7 +111,7 @@ class ForceLaw:
 
 def _real(value: Any, name: str) -> Any:
     """A real scalar (float) or array (read-only copy): finite, at most LARGEST."""
-    if np.ndim(value) == 0 and not isinstance(value, (list, tuple, dict)):
+    if not isinstance(value, (list, tuple, dict)) and np.ndim(value) == 0:  # ragged: below
         return as_scalar(value, name, minimum=-LARGEST, maximum=LARGEST)
     try:
         arr = np.asarray(value)
