@@ -324,3 +324,115 @@ def test_evaluate_compiled_is_the_fused_evaluation_or_none(seed_robot):
     with pytest.raises(InvalidInputError) as info:
         fused.evaluate_compiled(0.0, s.q, s.v, None, fused.internal_state[:-1])
     assert info.value.name == "x"
+
+
+def test_evaluate_bounds_t_both_ways_and_names_what_a_state_is(adaptive):
+    """The documented input contract, written out: t in [-1e150, 1e150] (both bounds in
+    the error, either side refused) and a state that is not a State reported as such."""
+    ctrl = adaptive
+    s = ctrl.robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    x = ctrl.internal_state
+    for t in (1e151, -1e151):
+        with pytest.raises(InvalidInputError, match=r"t must be a real number >= -1e\+150") as info:
+            ctrl.evaluate(t, s, None, x)
+        assert (info.value.name, info.value.received) == ("t", t)
+        assert info.value.expected == "a real number >= -1e+150 and <= 1e+150"
+    with pytest.raises(InvalidInputError) as info:
+        ctrl.evaluate(0.0, (s.q, s.v), None, x)
+    assert (info.value.name, info.value.expected, info.value.received) == (
+        "state",
+        "State",
+        "tuple",
+    )
+
+
+def test_a_derivative_of_exactly_1e150_is_still_accepted(adaptive):
+    """The bound is |x_dot| <= 1e150, inclusive: a filter state e with 5 e == 1e150 in
+    floating point (A_f = -5 I, the force measured at the desired value 0, Lambda2 = 0)
+    gives e_f_dot = -1e150 exactly, which evaluate returns; the next float up of e is
+    refused."""
+    ctrl = adaptive
+    robot = ctrl.robot
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    x = ctrl.internal_state
+    e = 1e150 / 5.0
+    assert 5.0 * e == 1e150
+    x[-robot.k] = e
+    zero = np.zeros(robot.k)
+    ev = ctrl.evaluate(0.0, s, zero, x)
+    assert ev.x_dot[-robot.k] == -1e150
+    x[-robot.k] = np.nextafter(np.nextafter(e, np.inf), np.inf)
+    assert 5.0 * x[-robot.k] > 1e150
+    with pytest.raises(InvalidInputError, match="the control law"):
+        ctrl.evaluate(0.0, s, zero, x)
+
+
+@pytest.mark.parametrize("jit", [False, True])
+def test_the_steps_measurement_checks_written_out(seed_robot, jit):
+    """The step's documented checks, each error in full, on both paths and with the
+    closure check off (so that only the measurement's own bounds can refuse): t a real
+    number in [-1e150, 1e150], q, v and the force at most 1e150 in magnitude."""
+    robot = seed_robot.with_torque_limits(1e3)
+    ctrl = AdaptiveHybridController(
+        robot, paper_trajectory(), robot.parameters, jit=jit,
+        closure=pcontrol.ClosureTolerance.ignore(),
+    )  # fmt: skip
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    bounds = "a real number >= -1e+150 and <= 1e+150"
+    for t in (np.nan, "x", -1e151, 1e151):
+        with pytest.raises(InvalidInputError) as info:
+            ctrl.step(t, s.q, s.v)
+        assert (info.value.name, info.value.expected) == ("t", bounds)
+    cases = (
+        ((np.full(robot.nq, 1e151), s.v, None), "q"),
+        ((s.q, np.full(robot.n, 1e151), None), "v"),
+        ((s.q, s.v, np.full(robot.k, 1e151)), "force"),
+    )
+    for (q, v, force), name in cases:
+        with pytest.raises(InvalidInputError) as info:
+            ctrl.step(0.0, q, v, force)
+        assert str(info.value).startswith(f"{name} must have entries of magnitude <= 1e+150")
+        assert (info.value.name, info.value.expected) == (name, f"|{name}| <= 1e+150")
+    assert np.array_equal(ctrl.internal_state, ctrl._x0)
+
+
+@pytest.mark.skipif(not pcontrol.kernels.JIT_ENABLED, reason="the compiled path is off")
+def test_evaluate_compiled_names_the_size_of_a_wrong_x(seed_robot):
+    robot = seed_robot.with_torque_limits(1e3)
+    ctrl = AdaptiveHybridController(robot, paper_trajectory(), robot.parameters)
+    s = robot.reduced_state([1.05, 1.95], [0.3, -0.2])
+    n_x = ctrl.internal_state.size
+    with pytest.raises(InvalidInputError) as info:
+        ctrl.evaluate_compiled(0.0, s.q, s.v, None, ctrl.internal_state[:-1])
+    assert str(info.value) == f"x must have shape ({n_x},), got shape ({n_x - 1},)"
+    assert (info.value.name, info.value.expected, info.value.received) == (
+        "x",
+        (n_x,),
+        (n_x - 1,),
+    )
+
+
+def test_the_actuation_condition_is_the_extreme_singular_values_ratio():
+    """cond(J_a) = sigma_max / sigma_min, not sigma_0 / sigma_1 (the same for m = 2): the
+    4RRR (m = 3, n_a = 4) with (theta1, phi1, psi1) independent has, at home, cond(A_d)
+    = 2.02 and sigma(J_a) = (2.58, 0.98, 0.61) (numpy's SVD): with warn = 3 the actuation
+    alone is near its singularity (2.63 < 3 < 4.23): one warning, damped torques."""
+    robot = pcontrol.load_robot("4rrr").with_independent_joints(["theta1", "phi1", "psi1"])
+    robot = robot.with_torque_limits(1e3)
+    s = robot.state(robot.home)
+    sigma = np.linalg.svd(s.J_a, compute_uv=False)
+    assert sigma[0] / sigma[1] < 3.0 < sigma[0] / sigma[2]
+    assert s.conditioning.parametrisation < 3.0
+    ctrl = AdaptiveHybridController(
+        robot, pcontrol.Sinusoid(s.theta, [0.01] * 3, [1.0] * 3), robot.parameters,
+        jit=False, singularity_policy="damped",
+        singularity=SingularityThresholds(warn=3.0, error=1e8),
+    )  # fmt: skip
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = ctrl.step(0.0, s.q, s.v)
+    assert out.status == "damped"
+    messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
+    assert messages == [
+        f"damped solution near an actuation singularity (cond(J_a) = {sigma[0] / sigma[2]:.3g})"
+    ]

@@ -120,3 +120,28 @@ def test_an_overflow_is_refused_naming_the_motion(seed_robot, state):
     assert info.value.name == "theta_ddot"
     assert info.value.expected == "a motion with finite torques"
     np.testing.assert_array_equal(info.value.received, [0.5, -0.25])
+
+
+def test_a_generalised_force_of_exactly_1e150_is_still_accepted(seed_robot):
+    """The bound on u is |u| <= 1e150, inclusive: at rest on the horizontal robot u is
+    M_bar(p) theta_ddot, linear in theta_ddot; with p = 100 times the robot's, theta_ddot
+    = (a, 0) for a = 1e150 / u_0(1, 0) (or the float below that is accepted) gives
+    u_0 = 1e150 exactly: torques (saturated), no error; a slightly larger one is
+    refused."""
+    s = seed_robot.reduced_state([1.05, 1.95], [0.0, 0.0])
+    p = 100.0 * seed_robot.parameters
+    unit = inverse_dynamics(s, [1.0, 0.0], parameters=p).u[0]
+    a = 1e150 / unit
+    for _ in range(100):  # down from above 1e150 (refused) to the float that gives it
+        try:
+            res = inverse_dynamics(s, [a, 0.0], parameters=p)
+        except InvalidInputError:
+            a = np.nextafter(a, 0.0)
+            continue
+        break
+    assert res.u[0] == 1e150  # accepted at the bound itself
+    assert res.status == DistributionStatus.SATURATED
+    assert np.all(np.isfinite(res.tau_a))
+    with pytest.raises(InvalidInputError, match="overflows") as info:
+        inverse_dynamics(s, [a * (1.0 + 1e-12), 0.0], parameters=p)
+    assert info.value.name == "theta_ddot"

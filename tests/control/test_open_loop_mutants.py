@@ -181,3 +181,21 @@ def test_sample_times_and_constants_are_checked(seed_robot):
     with pytest.raises(InvalidInputError) as info:
         OpenLoop(seed_robot, [1e151, 0.0, 0.0])
     assert info.value.name == "torques"
+
+
+def test_a_bad_time_names_both_bounds_whichever_check_refuses_it(seed_robot):
+    """t is a real number in [-1e150, 1e150]: the error's expected says so for a NaN, a
+    string and either side of the range, from evaluate and from step alike."""
+    ctrl = OpenLoop(seed_robot, [0.1, 0.2, 0.3])
+    state = seed_robot.state(seed_robot.home)
+    q, v = seed_robot.home, np.zeros(seed_robot.n)
+    calls = (
+        lambda t: ctrl.evaluate(t, state, None, np.zeros(0)),
+        lambda t: ctrl.step(t, q, v),
+    )
+    for call in calls:
+        for t in (np.nan, "0.5", 1e151, -1e151):
+            with pytest.raises(InvalidInputError) as info:
+                call(t)
+            assert info.value.name == "t"
+            assert info.value.expected == "a real number >= -1e+150 and <= 1e+150", t

@@ -225,6 +225,7 @@ def test_a_reference_that_excites_nothing_is_refused(seed_robot):
     with pytest.raises(InvalidInputError, match="does not excite") as info:
         AdaptiveHybridController(robot, still, robot.parameters, parameter_geometry="physical")
     assert (info.value.name, info.value.received) == ("trajectory", still)
+    assert info.value.expected == "a reference along which the regressor is not zero"
     off = AdaptiveHybridController(
         robot, still, robot.parameters, parameter_geometry="physical", adaptation=0.0
     )

@@ -7,6 +7,7 @@ of overflowing problems, and the context of every error.
 
 from __future__ import annotations
 
+import itertools
 import warnings
 
 import numpy as np
@@ -325,3 +326,55 @@ def test_damped_distribution_near_the_largest_float_is_quiet():
                 "a finite motion residual",
                 inf,
             )
+
+
+def damped_by_enumeration(J, u, lower, upper, mu):
+    """argmin |J^T tau - u|^2 + mu^2 |tau|^2 over the box: every active set's least
+    squares (numpy's lstsq on the free columns), the best one within the limits."""
+    n_a = J.shape[0]
+    A = np.vstack([J.T, mu * np.eye(n_a)])
+    b = np.concatenate([u, np.zeros(n_a)])
+    best, best_value = None, np.inf
+    for active in itertools.product((-1, 0, 1), repeat=n_a):
+        tau = np.where(np.array(active) < 0, lower, upper).astype(float)
+        free = np.array(active) == 0
+        if free.any():
+            rest = b - A[:, ~free] @ tau[~free]
+            tau[free] = np.linalg.lstsq(A[:, free], rest, rcond=None)[0]
+        slack = 1e-12 * max(1.0, np.abs(tau).max())
+        if np.all(tau >= lower - slack) and np.all(tau <= upper + slack):
+            value = float(np.sum((A @ tau - b) ** 2))
+            if value < best_value:
+                best, best_value = tau, value
+    return best
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-10])
+def test_damped_distribution_with_active_limits_is_exact(scale):
+    """BVLS to 1e-14 ends on the exact active set: the minimiser to rounding, also for
+    problems scaled to 1e-10 (the solvers' tolerances are absolute). Measured: 4.4e-16
+    relative at both scales; scipy's TRF is off by 2.4 at 1e-10, BVLS stopped at tol 1 by
+    3.0 at both scales."""
+    rng = np.random.default_rng(SEED + 41)
+    worst = 0.0
+    for k in range(7):
+        n_a, m = [(4, 2), (5, 2), (3, 1)][k % 3]
+        J = jacobian(rng, n_a, m)
+        u = 30.0 * scale * rng.normal(size=m)
+        lower, upper = -scale * rng.uniform(0.5, 3, n_a), scale * rng.uniform(0.5, 3, n_a)
+        mu = [0.1, 1e-3, 0.5][k % 3]
+        d = damped_distribution(J, u, lower, upper, mu)
+        reference = damped_by_enumeration(J, u, lower, upper, mu)
+        worst = max(worst, float(np.abs(d.tau_a - reference).max()) / scale)
+    assert worst <= 4e-14
+
+
+def test_damped_distribution_nan_residual_is_quiet():
+    """J_a^T tau sums +inf and -inf (NaN): no numpy warning, J_a is named, with the NaN."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidInputError, match="overflows \\(J_a too large") as info:
+            damped_distribution(np.array([[1e300], [-1e300]]), [1.0], [1e10] * 2, [1e10] * 2, 0.1)
+    err = info.value
+    assert (err.name, err.expected) == ("J_a", "a finite motion residual")
+    assert np.isnan(err.received)

@@ -184,3 +184,10 @@ def test_make_distributor_context():
         "no options",
         ["solver", "tolerance"],
     )
+
+
+def test_paper_gamma_of_empty_vectors():
+    """No entries: tau_0 has no nonzero entry, refused as a zero null vector."""
+    with pytest.raises(InvalidInputError, match="zero") as info:
+        paper_gamma([], [])
+    assert (info.value.name, info.value.expected) == ("tau_0", "a nonzero null vector")

@@ -8,6 +8,7 @@ OSQP across problems whose numbers change.
 
 from __future__ import annotations
 
+import importlib.metadata
 import warnings
 
 import numpy as np
@@ -90,6 +91,17 @@ def test_a_foreign_solver_gets_limits_as_rows(foreign):
     # no finite limit at all: no rows
     p = DistributionProblem.build(np.eye(3)[:, :2], [1.0, 2.0], -np.inf, np.inf)
     assert qp.build(p).G is None
+
+
+def test_a_foreign_solver_gets_rows_when_one_side_is_partly_infinite(foreign):
+    """lower partly -inf, upper finite (and the reverse): still rows, never an inf bound."""
+    qp = QuadraticProgram("foreign")
+    J = np.eye(3)[:, :2]
+    for lower, upper in (([-1.0, -np.inf, -1.0], 2.0), (-2.0, [1.0, np.inf, 1.0])):
+        built = qp.build(DistributionProblem.build(J, [0.5, 0.5], lower, upper))
+        assert built.lb is None
+        assert built.ub is None
+        assert built.G.shape == (5, 3)  # the five finite limits
 
 
 def test_measured_solvers_take_infinite_limits_as_bounds():
@@ -294,6 +306,28 @@ def test_osqp_defaults_are_the_documented_ones():
     assert qp_module._DEFAULT_SETTINGS["osqp"]["polishing"] is True
 
 
+@pytest.mark.parametrize(
+    ("version", "expected"),
+    [
+        # OSQP 1.x renamed polish to polishing and warns unless raise_error is set
+        ("1.0.0", {"polishing": True, "polish_refine_iter": 10, "raise_error": False}),
+        ("2.3.1", {"polishing": True, "polish_refine_iter": 10, "raise_error": False}),
+        ("0.6.7", {"polish": True, "polish_refine_iter": 10}),  # OSQP 0.6's names
+        (None, {"polishing": True, "polish_refine_iter": 10, "raise_error": False}),
+    ],
+)
+def test_osqp_settings_follow_its_major_version(monkeypatch, version, expected):
+    """The settings' names follow OSQP's major version; an unknown version is taken as 1.x."""
+
+    def fake_version(name):
+        if name != "osqp" or version is None:
+            raise importlib.metadata.PackageNotFoundError(name)
+        return version
+
+    monkeypatch.setattr(importlib.metadata, "version", fake_version)
+    assert qp_module._osqp_settings() == expected
+
+
 def test_in_place_follows_changing_weights_targets_and_limits():
     """One InPlaceOSQP over problems whose H, c, J_a and (infinite) limits change."""
     rng = np.random.default_rng(SEED + 64)
@@ -351,3 +385,15 @@ def test_a_fallback_whose_least_squares_refuse_the_numbers(monkeypatch):
     assert np.isfinite(d.tau_a).all()
     assert np.all(np.abs(d.tau_a) <= 1.0)
     assert d.status is DistributionStatus.INFEASIBLE
+
+
+@pytest.mark.parametrize("error", [OSError, AttributeError])
+def test_flushing_c_streams_without_a_c_library(monkeypatch, error):
+    """A platform without a C library to ask (CDLL(None) fails, or has no fflush): the
+    Python streams are flushed and nothing is raised."""
+
+    def no_library(_name):
+        raise error("no C library")
+
+    monkeypatch.setattr(qp_module.ctypes, "CDLL", no_library)
+    qp_module._flush_c_streams()

@@ -218,3 +218,14 @@ def test_loops_that_cannot_close_or_have_dependent_rows(seed):
     err = info.value
     assert 1e-3 < err.residual < 1.0
     np.testing.assert_array_equal(err.q, seed.home)
+
+
+def test_inconsistent_actuated_positions_are_reported_as_floats(seed):
+    # integer positions name the same positions as their floats: the same message
+    texts = []
+    for actuated in ([0, 3, 1], [0.0, 3.0, 1.0]):
+        with pytest.raises(AssemblyError, match="mutually inconsistent") as info:
+            seed.assemble_actuated(actuated)
+        texts.append(str(info.value))
+    assert texts[0] == texts[1]
+    assert "the actuated positions [0. 3. 1.] are mutually inconsistent" in texts[0]

@@ -150,3 +150,70 @@ def test_the_assembly_mode_names_every_one_dof_dependent_joint(tmp_path):
         angle = robot.home[model.idx_qs[model.getJointId(name)]]
         expected.append(f"{name} {'+' if np.sin(angle) >= 0 else '-'}")
     assert signs == ", ".join(expected)
+
+
+def test_starts_on_joints_without_usable_limits_span_the_circle():
+    # equal limits (a URDF <limit> without lower/upper: 0, 0) and limits wholly beyond
+    # +pi (clipped to [4, pi], empty): both draw from the whole circle (-pi, pi)
+    model = pin.Model()
+    for name in ("unset", "beyond"):
+        j = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), name)
+        model.appendBodyToJoint(j, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    model.lowerPositionLimit = np.array([0.0, 4.0])
+    model.upperPositionLimit = np.array([0.0, 5.0])
+    values = np.array(_starts(model, 60)[1:])
+    assert np.all(np.abs(values) <= np.pi)
+    for column in values.T:
+        assert column.min() < -2.0
+        assert column.max() > 2.0
+
+
+def planar_arm(prismatic_base: bool, goal: tuple[float, float]):
+    """Two unit links (revolute z) in the plane, on a prismatic-x base if asked; the tip
+    (1 m along the second link) is to meet a fixed frame at ``goal``."""
+    model = pin.Model()
+    inertia = pin.Inertia.FromSphere(1.0, 0.1)
+    parent = 0
+    joints = [("j1", pin.JointModelRZ(), np.zeros(3)), ("j2", pin.JointModelRZ(), np.eye(3)[0])]
+    if prismatic_base:
+        joints.insert(0, ("base", pin.JointModelPX(), np.zeros(3)))
+    for name, joint, offset in joints:
+        parent = model.addJoint(parent, joint, pin.SE3(np.eye(3), offset), name)
+        model.appendBodyToJoint(parent, inertia, pin.SE3.Identity())
+    model.addFrame(
+        pin.Frame("tip", parent, 0, pin.SE3(np.eye(3), np.eye(3)[0]), pin.FrameType.OP_FRAME)
+    )
+    placement = pin.SE3(np.eye(3), np.array([goal[0], goal[1], 0.0]))
+    model.addFrame(pin.Frame("goal", 0, 0, placement, pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit = np.full(model.nq, -np.pi)
+    model.upperPositionLimit = np.full(model.nq, np.pi)
+    if prismatic_base:
+        model.lowerPositionLimit[0], model.upperPositionLimit[0] = -0.5, 0.5
+    return model, [LoopClosure("loop", "tip", "goal", "point", "x y")]
+
+
+def tip_gap(model, q, goal):
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    return float(np.abs(data.oMf[model.getFrameId("tip")].translation[:2] - goal).max())
+
+
+def test_a_singular_assembly_is_passed_over():
+    # the neutral start is assembled already (the stretched arm reaches (2, 0)) but there
+    # A_d (the two elbow columns) is exactly singular: a later start must be chosen
+    model, closures = planar_arm(True, (2.0, 0.0))
+    assert tip_gap(model, pin.neutral(model), (2.0, 0.0)) == 0.0
+    chosen = default_home(model, closures, ["base"], "arm")
+    assert chosen.guesses >= 2
+    assert np.isfinite(chosen.condition)
+    assert tip_gap(model, chosen.q, (2.0, 0.0)) <= 1e-10
+    assert abs(np.sin(chosen.q[2])) > 1e-3  # the elbow is bent: not the stretched arm
+
+
+def test_a_singular_newton_step_is_passed_over():
+    # no degree of freedom (k = n = 2): Newton's square step; at the neutral start (arm
+    # stretched along x) A is exactly singular and numpy raises: the next start is tried
+    model, closures = planar_arm(False, (1.2, 0.5))
+    chosen = default_home(model, closures, None, "arm")
+    assert chosen.guesses >= 2
+    assert tip_gap(model, chosen.q, (1.2, 0.5)) <= 1e-10

@@ -8,6 +8,10 @@ an MJCF include's children.
 
 from __future__ import annotations
 
+import re
+from pathlib import PurePosixPath
+from types import SimpleNamespace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -308,3 +312,86 @@ def test_an_mjcf_include_needs_a_file(tmp_path):
     with pytest.raises(RobotDescriptionError, match="file") as info:
         pcontrol.load_robot(main)
     assert str(info.value).startswith(f"{main}:{line_of(text, '<include/>')}")
+
+
+def test_a_symlink_loop_says_why_it_cannot_be_resolved(tmp_path):
+    (tmp_path / "loop.urdf").symlink_to(tmp_path / "loop.urdf")
+    main = tmp_path / "main.urdf"
+    main.write_text(with_include('file="loop.urdf" prefix="x_" parent="base"'))
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(main)
+    # Python < 3.13: pathlib's RuntimeError "Symlink loop from ..."; later the OS's words
+    assert re.search(
+        r"included file 'loop\.urdf' cannot be resolved: "
+        r"(Symlink loop from .*loop\.urdf|Too many levels of symbolic links)",
+        str(info.value),
+    )
+
+
+def _no_package_here(monkeypatch, tmp_path):
+    """No variable, no distribution, sys.prefix an empty folder (the later candidates)."""
+    monkeypatch.delenv("EXAMPLE_ROBOT_DATA_MODEL_DIR", raising=False)
+    monkeypatch.setattr(includes.importlib.metadata, "distribution", _missing)
+    monkeypatch.setattr(includes.sys, "prefix", str(tmp_path / "empty"))
+
+
+def test_the_robots_beside_a_python_package(tmp_path, monkeypatch):
+    # <prefix>/lib/pythonX.Y/site-packages/example_robot_data/__init__.py: <prefix>/share/...
+    _no_package_here(monkeypatch, tmp_path)
+    package = tmp_path / "prefix" / "lib" / "python3.11" / "site-packages" / "example_robot_data"
+    package.mkdir(parents=True)
+    (package / "__init__.py").write_text("")
+    robots = tmp_path / "prefix" / "share" / "example-robot-data" / "robots"
+    robots.mkdir(parents=True)
+    spec = SimpleNamespace(origin=str(package / "__init__.py"))
+    monkeypatch.setattr(includes.importlib.util, "find_spec", lambda _name: spec)
+    assert includes.example_robot_data_directory() == robots.resolve()
+
+
+def test_a_failing_package_lookup_falls_back_to_the_prefix(tmp_path, monkeypatch):
+    _no_package_here(monkeypatch, tmp_path)
+    robots = tmp_path / "empty" / "share" / "example-robot-data" / "robots"
+    robots.mkdir(parents=True)
+
+    def broken(_name):
+        raise ValueError("example_robot_data.__spec__ is None")
+
+    monkeypatch.setattr(includes.importlib.util, "find_spec", broken)
+    assert includes.example_robot_data_directory() == robots
+
+
+def test_the_distributions_files_give_the_outermost_robots_folder(tmp_path, monkeypatch):
+    # a robot folder of the package that itself holds share/example-robot-data/robots/
+    _no_package_here(monkeypatch, tmp_path)
+    marker = "share/example-robot-data/robots"
+    listed = f"cmeel.prefix/{marker}/odd_description/{marker}/x.urdf"
+    robots = tmp_path / "site" / "cmeel.prefix" / marker
+    (robots / "odd_description" / marker).mkdir(parents=True)
+    dist = SimpleNamespace(
+        files=[PurePosixPath(listed)], locate_file=lambda head: tmp_path / "site" / head
+    )
+    monkeypatch.setattr(includes.importlib.metadata, "distribution", lambda _name: dist)
+    monkeypatch.setattr(includes.importlib.util, "find_spec", lambda _name: None)
+    assert includes.example_robot_data_directory() == robots
+
+
+def test_only_meshes_and_textures_are_files(tmp_path):
+    # a filename attribute of another element (unknown to URDF) is not a file: kept as is
+    extra = EXTRA.replace(
+        '<link name="SECRET_tip"/>',
+        '<link name="SECRET_tip"><visual><geometry><box size="1 1 1"/></geometry>'
+        '<material name="m"><texture filename="t.png"/></material></visual>'
+        '<sensor filename="notes.txt"/></link>\n'
+        '  <material name="steel"><texture filename="s.png"/><extra filename="e.txt"/>'
+        "</material>",
+    )
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "extra.urdf").write_text(extra)
+    main = tmp_path / "main.urdf"
+    main.write_text(with_include('file="inc/extra.urdf" prefix="x_" parent="base"'))
+    root = etree.fromstring(composed_urdf_text(main).encode())
+    folder = (tmp_path / "inc").resolve()
+    textures = [t.get("filename") for t in root.iter("texture")]
+    assert textures == [str(folder / "t.png"), str(folder / "s.png")]
+    assert next(root.iter("sensor")).get("filename") == "notes.txt"
+    assert next(root.iter("extra")).get("filename") == "e.txt"

@@ -234,3 +234,25 @@ def test_link_problems_read_each_product_of_inertia():
     assert link_problems(1.0, inertia)
     assert link_problems(1.0, inertia.T[[1, 0, 2]][:, [1, 0, 2]]) != []  # I_yz = 1.5 too
     assert link_problems(1.0, np.diag([2.0, 2.0, 2.0])) == []
+
+
+def test_a_zero_principal_moment_that_breaks_the_triangle_inequality():
+    # moments 0, 1, 3 (a rod-like 0, but 0 + 1 < 3): positive semi-definite, so the reason
+    # is the triangle inequality, not an indefinite inertia
+    moments = np.array([0.0, 1.0, 3.0])
+    pi = body(1.0, moments)
+    reason = check_bodies(pi).reasons[0]
+    assert reason.startswith(
+        f"principal moments {np.array2string(moments, precision=3)} kg m^2 violate the "
+        "triangle inequality: "
+    )
+
+
+def test_the_inverse_map_on_a_batch_of_batches():
+    # (..., 4, 4) with two leading axes: (2, 3) bodies at once, each Pinocchio's own
+    rng = np.random.default_rng(8)
+    masses = rng.uniform(0.5, 2.0, size=6)
+    pis = np.array([body(m, rng.uniform(1.0, 1.5, 3), rng.normal(size=3)) for m in masses])
+    J = np.array([pin_pseudo(p) for p in pis]).reshape(2, 3, 4, 4)
+    # measured error 7e-15 on parameters up to 11
+    np.testing.assert_allclose(dynamic_parameters(J), pis.reshape(2, 3, 10), atol=1e-13)

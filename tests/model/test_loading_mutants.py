@@ -226,3 +226,35 @@ def test_a_rank_error_without_actuators_is_located_at_the_chain(tmp_path):
     with pytest.raises(RobotDescriptionError) as info:
         pcontrol.load_robot(path)
     assert info.value.line == line_of(text, "<pcontrol:closed_chain>")
+
+
+FILE_HOME = {
+    "theta1": 2.9,  # the file's home with theta1 moved: the loops do not close there
+    "phi1": -2.0537,
+    "theta2": 2.0,
+    "phi2": 2.3557,
+    "theta3": 0.7897,
+    "phi3": 1.3868,
+}
+
+
+def test_a_callers_home_is_not_located_at_the_files_home(tmp_path):
+    # the same unreachable home given as home=: the file's <pcontrol:home> is not to blame
+    path = tmp_path / "seed.urdf"
+    path.write_text(URDF_TEXT)
+    with pytest.raises(pcontrol.errors.PControlError, match="not solved") as info:
+        pcontrol.load_robot(path, home=FILE_HOME)
+    err = info.value
+    assert str(err).startswith(f"{path}: ")
+    assert (err.path, err.line) == (str(path), None)
+
+
+def test_an_error_without_a_line_is_prefixed_with_the_path(tmp_path):
+    # a caller's torque_limits of the wrong shape: no line of the file applies
+    path = tmp_path / "seed.urdf"
+    path.write_text(URDF_TEXT)
+    with pytest.raises(InvalidInputError) as info:
+        pcontrol.load_robot(path, torque_limits=[1.0, 2.0])
+    err = info.value
+    assert str(err) == f"{path}: torque_limits must have shape (3,), got shape (2,)"
+    assert (err.name, err.path, err.line) == ("torque_limits", str(path), None)

@@ -100,3 +100,26 @@ def test_what_is_accepted(tmp_path):
     text = replace(MJCF_TEXT, INERTIAL, INERTIAL.replace("3.75e-06 0.0015625 0.0015625", "1 1 3"))
     path.write_text(text)
     assert pcontrol.load_robot(path, allow_nonphysical=True).n == 6
+
+
+NOTE = "so allow_nonphysical does not apply"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "noted"),
+    [
+        # a negative mass or geom density: MuJoCo and Pinocchio's reader never load it
+        (INERTIAL, INERTIAL.replace('mass="0.3"', 'mass="-0.3"'), True),
+        ('size="0.005" mass="0"/>', 'size="0.005" density="-1"/>', True),
+        # an inertial's number that is not negative but malformed: no such note
+        (INERTIAL, INERTIAL.replace('mass="0.3"', 'mass="heavy"'), False),
+        # a negative number elsewhere (a joint's damping): not about masses either
+        (JOINT3, JOINT3 + ' damping="-1"', False),
+    ],
+)
+def test_the_negative_mass_note_is_for_negative_masses_and_inertias(tmp_path, old, new, noted):
+    path = tmp_path / "robot.xml"
+    path.write_text(replace(MJCF_TEXT, old, new))
+    with pytest.raises(RobotDescriptionError) as info:
+        pcontrol.load_robot(path)
+    assert (NOTE in str(info.value)) is noted

@@ -239,3 +239,98 @@ def test_sites_at_qpos0_and_at_the_home_key(name, tmp_path):
                 np.testing.assert_allclose(data.site_xpos[i], placement.translation, atol=1e-12)
                 xmat = data.site_xmat[i].reshape(3, 3)
                 np.testing.assert_allclose(xmat, placement.rotation, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("index", "value", "what", "interval"),
+    [
+        (1, 1.5, "dmax", "(0, 1)"),
+        (2, 1e6 + 0.5, "width", "(0, 1e6]"),
+        (4, 1e6 + 0.5, "power", "[1, 1e6]"),
+    ],
+)
+def test_solimp_beyond_mujocos_ranges(seed, index, value, what, interval):
+    solimp = [0.9, 0.95, 0.001, 0.5, 2.0]
+    solimp[index] = value
+    with pytest.raises(InvalidInputError) as info:
+        mjcf_string(seed, solimp=solimp)
+    err = info.value
+    assert (err.name, err.expected, err.received) == ("solimp", f"{what} in {interval}", value)
+    solimp[index] = 1e6 if index in (2, 4) else 0.99  # the closed ends are accepted
+    mjcf_string(seed, solimp=solimp)
+
+
+def _fresh():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return pcontrol.load_robot("redundant_2dof")
+
+
+def test_the_inertial_in_full_against_mujocos_reading():
+    # an inertia with three distinct products: MuJoCo diagonalises fullinertia (Ixx Iyy
+    # Izz Ixy Ixz Iyz); its principal moments and axes must rebuild the tensor
+    robot = _fresh()
+    j = robot.model.getJointId("phi1")
+    tensor = np.array([[0.03, 0.002, -0.003], [0.002, 0.04, 0.004], [-0.003, 0.004, 0.05]])
+    robot.model.inertias[j] = pin.Inertia(0.5, np.array([0.2, 0.01, -0.02]), tensor)
+    model = mujoco.MjModel.from_xml_string(mjcf_string(robot))
+    body = next(
+        i
+        for i in range(model.nbody)
+        if model.jnt_bodyid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "phi1")] == i
+    )
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, model.body_iquat[body])
+    rotation = rotation.reshape(3, 3)
+    rebuilt = rotation @ np.diag(model.body_inertia[body]) @ rotation.T
+    np.testing.assert_allclose(rebuilt, tensor, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(model.body_ipos[body], [0.2, 0.01, -0.02], atol=1e-15)
+
+
+def test_massless_bodies_and_empty_ranges_are_not_written():
+    robot = _fresh()
+    model = robot.model
+    j = model.getJointId("phi2")
+    model.inertias[j] = pin.Inertia.Zero()
+    lower, upper = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()
+    iq = model.idx_qs[model.getJointId("phi3")]
+    lower[iq] = upper[iq] = 0.5  # a range with equal bounds: not a limit
+    model.lowerPositionLimit, model.upperPositionLimit = lower, upper
+    root = etree.fromstring(mjcf_string(robot).encode())
+    parent = {j.get("name"): j.getparent() for j in root.iter("joint")}
+    assert parent["phi2"].find("inertial") is None
+    assert parent["phi1"].find("inertial") is not None
+    assert parent["phi3"].find("joint").get("range") is None
+
+
+def test_the_header_comment_and_the_root_body(seed):
+    root = etree.fromstring(mjcf_string(seed).encode())
+    assert root[0].text == (
+        f" redundant_2dof, written by pcontrol.model.mjcf_export from {seed.source}: bodies "
+        "at the assembled home pose, each joint's ref its home value (qpos means pcontrol's q) "
+    )
+    # the root body keeps the URDF's root link name
+    assert [b.get("name") for b in root.find("worldbody")] == ["base"]
+    # the sites: the frames that are no joint's body, once each
+    assert sorted(s.get("name") for s in root.iter("site")) == [
+        "end_effector",
+        "tip1",
+        "tip2",
+        "tip3",
+    ]
+
+
+def test_body_names_stay_unique_after_a_made_up_one():
+    # joint a has no body frame (its body is named "a_body"); joint b's body frame is also
+    # called "a_body": MuJoCo needs unique body names, so b's body gets the made-up name
+    from types import SimpleNamespace
+
+    model = pin.Model()
+    model.addBodyFrame("base", 0, pin.SE3.Identity(), 0)
+    a = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "a")
+    model.addJointFrame(a, -1)
+    b = model.addJoint(a, pin.JointModelRZ(), pin.SE3.Identity(), "b")
+    frame = model.addJointFrame(b, -1)
+    model.addBodyFrame("a_body", b, pin.SE3.Identity(), frame)
+    joints = mjcf_joints(SimpleNamespace(model=model))
+    assert [j.body for j in joints] == ["a_body", "b_body"]

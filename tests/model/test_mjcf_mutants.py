@@ -341,3 +341,136 @@ def test_checks_go_on_after_a_processing_instruction(tmp_path):
     inverted = MOTOR3.replace('ctrlrange="-1 1"', 'ctrlrange="1 -1"')
     text = replace(MJCF_TEXT, MOTOR3, "<?note x?>" + inverted)
     assert "lower bound above its upper one" in str(refused(tmp_path, text))
+
+
+def test_a_keyframe_in_an_included_file_is_located_there(tmp_path):
+    # Pinocchio's keyframe refusal names no file: pcontrol locates it at the <key>, which
+    # here is in the included file (not quoted), "included at" the main file's <include>
+    keys = tmp_path / "keys.xml"
+    keys.write_text(
+        '<mujoco>\n  <keyframe>\n    <key name="home" qpos="1 2"/>\n  </keyframe>\n</mujoco>\n'
+    )
+    block = MJCF_TEXT[MJCF_TEXT.index("  <keyframe>") : MJCF_TEXT.index("</keyframe>") + 11]
+    text = replace(MJCF_TEXT, block, '  <include file="keys.xml"/>')
+    err = refused(tmp_path, text)
+    assert (err.path, err.line) == (str(keys), 3)
+    assert f"(included at {tmp_path / 'robot.xml'}:{line_of(text, '<include')})" in str(err)
+    assert "Keyframe size" in str(err)
+
+
+BOUND = '<compiler angle="radian" autolimits="true" boundinertia="0.001"/>'
+DISTAL2 = (
+    '<inertial pos="0.125 0 0" mass="0.2" diaginertia="2.5e-06 0.0010416666666666667 '
+    '0.0010416666666666667"/>\n          <geom type="capsule" fromto="0 0 0 0.25 0 0" '
+    'size="0.005" mass="0"/>\n          <site name="tip2"'
+)
+MASSLESS = '<inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>'
+
+
+def test_the_built_model_is_checked_too(tmp_path):
+    # MuJoCo's <compiler boundinertia> raises every diagonal inertia to the bound, also that
+    # of a massless body (mass 0 and no inertia, which the file check accepts): the built
+    # model has a massless body with inertia, which only allow_nonphysical admits
+    text = replace(MJCF_TEXT, '<compiler angle="radian" autolimits="true"/>', BOUND)
+    text = replace(text, DISTAL2, DISTAL2.replace(DISTAL2.split("\n")[0], MASSLESS))
+    err = refused(tmp_path, text)
+    line = line_of(text, 'name="distal2"')
+    assert str(err) == (
+        f"{tmp_path / 'robot.xml'}:{line}: body='distal2' "
+        "of the built model is not sound: zero mass with a nonzero rotational inertia (a "
+        "massless frame link has none)"
+    )
+    assert (err.path, err.line) == (str(tmp_path / "robot.xml"), line)
+    # located at the <body> so named, not at an earlier element of that name (a site)
+    site = '<site name="tip1" pos="0.25 0 0"/>'
+    named = replace(text, site, f'{site}\n          <site name="distal2" pos="0 0 0"/>')
+    assert refused(tmp_path, named).line == line_of(named, '<body name="distal2"')
+    robot, _ = load(tmp_path, text, allow_nonphysical=True)
+    inertia = robot.model.inertias[robot.model.getJointId("phi2")]
+    assert inertia.mass == 0.0
+    np.testing.assert_array_equal(inertia.inertia, 0.001 * np.eye(3))
+
+
+def test_the_built_models_unsound_body_without_a_name_or_included(tmp_path):
+    extra = (
+        '<body pos="0.25 0 0">\n            <joint name="extra" type="hinge" axis="0 0 1"/>\n'
+        f"            {MASSLESS}\n          </body>"
+    )
+    text = replace(MJCF_TEXT, '<compiler angle="radian" autolimits="true"/>', BOUND)
+    text = replace(text, KEY, KEY[:-1] + ' 0"')  # the extra joint's position
+    site = '<site name="tip3" pos="0.25 0 0"/>'
+    # an unnamed body (Pinocchio names it after its parent): the main file, no line
+    err = refused(tmp_path, replace(text, site, f"{site}\n          {extra}"))
+    assert err.line is None
+    assert str(err).startswith(f"{tmp_path / 'robot.xml'}: body='distal3Bis' of the built")
+    # the same named body in an included file: there, and neither named nor quoted
+    part = tmp_path / "part.xml"
+    named = extra.replace("<body ", '<body name="hidden" ')
+    part.write_text(f"<mujoco>\n  {named}\n</mujoco>\n")
+    err = refused(tmp_path, replace(text, site, f'{site}\n          <include file="part.xml"/>'))
+    assert (err.path, err.line) == (str(part), 2)
+    assert "hidden" not in str(err)
+    assert str(err).endswith(
+        ": body of the built model is not sound: not physically consistent or not finite"
+    )
+
+
+def test_a_connect_between_sites_needs_body1(tmp_path):
+    # Pinocchio reads a connect between two sites; pcontrol's closures need the bodies
+    text = replace(
+        MJCF_TEXT, 'body1="distal1" body2="distal2" anchor="0.25 0 0"', 'site1="tip1" site2="tip2"'
+    )
+    err = refused(tmp_path, text)
+    where = f"{tmp_path / 'robot.xml'}:{line_of(text, 'site1=')}"
+    assert str(err) == f"{where}: <connect> needs the attribute 'body1'"
+    assert (err.element, err.attribute) == ("connect", "body1")
+
+
+def test_connects_are_matched_by_their_bodies_not_their_order(tmp_path):
+    # Pinocchio returns the constraints sorted by name: loop "z" (distal1-distal2) comes
+    # after loop "a" (distal1-distal3), both anchored at distal1's tip
+    text = replace(MJCF_TEXT, 'name="loop12"', 'name="z"')
+    robot, _ = load(tmp_path, replace(text, 'name="loop13"', 'name="a"'))
+    model = robot.model
+    joints = {
+        f: model.names[model.frames[model.getFrameId(f)].parentJoint]
+        for f in ("z_anchor1", "z_anchor2", "a_anchor1", "a_anchor2")
+    }
+    assert joints == {
+        "z_anchor1": "phi1",
+        "z_anchor2": "phi2",
+        "a_anchor1": "phi1",
+        "a_anchor2": "phi3",
+    }
+
+
+def test_the_anchor_frames_hang_from_their_joints_frame_even_if_a_body_is_named_alike(tmp_path):
+    # a body named like a later joint: its BODY frame comes first among the frames so named
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, 'name="proximal1"', 'name="phi3"'))
+    model = robot.model
+    frame = model.frames[model.getFrameId("loop13_anchor2")]
+    parent = model.frames[frame.parentFrame]
+    assert (parent.name, parent.type) == ("phi3", pin.FrameType.JOINT)
+    assert parent.parentJoint == frame.parentJoint == model.getJointId("phi3")
+
+
+def test_a_second_home_key_of_the_wrong_size_is_refused_at_its_line(tmp_path):
+    # Pinocchio keeps the first key of a name and ignores the second; pcontrol reads every
+    # <key name="home">, so it checks the second's size itself
+    second = '<key name="home" qpos="1 2 3 4 5"'
+    text = replace(MJCF_TEXT, KEY, f"{KEY}/>\n    {second}")
+    err = refused(tmp_path, text)
+    assert str(err) == (
+        f"{tmp_path / 'robot.xml'}:{line_of(text, second)}: "
+        "<key qpos='1.0 2.0 3.0 4.0 5.0'> needs 6 numbers, got 5"
+    )
+
+
+def test_torque_ranges_beyond_the_description_magnitude_are_limits(tmp_path):
+    # limits take any finite value (xmltools.MAX_MAGNITUDE, 1e12, bounds other numbers)
+    wide = '<motor name="motor3" joint="theta3" forcelimited="true" forcerange="-1e13 1e13"/>'
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, MOTOR3, wide))
+    assert (robot.torque_lower[2], robot.torque_upper[2]) == (-1e13, 1e13)
+    wide = '<motor name="motor3" joint="theta3" gear="1" ctrlrange="-1e13 1e13"/>'
+    robot, _ = load(tmp_path, replace(MJCF_TEXT, MOTOR3, wide))
+    assert (robot.torque_lower[2], robot.torque_upper[2]) == (-1e13, 1e13)

@@ -193,3 +193,24 @@ def test_as_se3_needs_a_rotation():
             as_se3((np.zeros(3), R), "pose")
         assert info.value.expected == "R^T R = I, det R = 1"
     as_se3((np.zeros(3), np.diag([1.0, 1.0, 1.0 + 2e-10])), "pose")  # within 1e-9
+
+
+def test_a_non_list_of_poses_is_shown_in_the_message():
+    # the refused value itself is quoted (validation.brief: "[2.5]" for a number)
+    with pytest.raises(InvalidInputError) as info:
+        PoseTrajectory.from_samples([0.0, 1.0], 2.5)
+    assert str(info.value) == "poses must be a list of N poses, got float [2.5]"
+
+
+def test_a_rotation_of_exactly_three_radians_is_accepted():
+    # the documented bound is inclusive ("within 3 rad"): a z rotation whose log3 has norm
+    # exactly 3.0 (one ulp below 3 in the matrix's angle) is splined, not refused
+    angle = np.nextafter(3.0, 0.0)
+    c, s = np.cos(angle), np.sin(angle)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    assert np.linalg.norm(pin.log3(rotation)) == 3.0  # the input sits on the bound
+    trajectory = PoseTrajectory.from_samples(
+        [0.0, 1.0], [pin.SE3.Identity(), pin.SE3(rotation, np.zeros(3))]
+    )
+    end = trajectory(1.0).pose
+    np.testing.assert_allclose(end.rotation, rotation, atol=1e-12)

@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import pcontrol
 from pcontrol import ClosureTolerance, State
 from pcontrol.errors import (
     InvalidInputError,
@@ -217,3 +218,51 @@ def test_the_repr_shows_the_state(state):
     residual = float(text.split("residual=")[1].rstrip(")"))
     assert residual == pytest.approx(np.abs(state.residual).max(), rel=0.05)
     assert residual < 1e-9
+
+
+def test_an_overflowing_constraint_force_names_the_state():
+    """lambda finite, A^T lambda not: the constraint force's own check names it.
+
+    The constraint force is the oblique projector A^T (A M^-1 A^T)^-1 A M^-1 applied to
+    tau; along the signs of its row of largest absolute sum it amplifies tau by that sum
+    (8.3 for the Stewart platform, more than lambda's 3.9), and masses scaled by 100 keep
+    the intermediate M^-1 A^T tau small: tau at 1.2 x (float max / that sum) overflows
+    A^T lambda only."""
+    base = pcontrol.load_robot("stewart")
+    robot = base.with_parameters(100.0 * base.parameters)
+    state = State(robot, robot.home)
+    B = np.linalg.solve(state.M, state.A.T)
+    projector = state.A.T @ np.linalg.solve(state.A @ B, B.T)
+    row = projector[np.argmax(np.abs(projector).sum(axis=1))]
+    tau = np.sign(row) * (np.finfo(float).max / np.abs(row).sum() * 1.2)
+    what = "A^T lambda (tau too large)"
+    with np.errstate(all="ignore"):
+        assert np.isfinite(state.multipliers(tau)).all()
+        with pytest.raises(InvalidInputError) as info:
+            state.constraint_force(tau)
+    err = info.value
+    assert (err.name, err.expected) == ("state", f"a finite {what}")
+    assert "not finite" in err.received
+    assert str(err).startswith(f"stewart: {what} is not finite at this state (|q| <= 0.8")
+
+
+def test_an_overflowing_regressor_names_the_state(seed, state):
+    """The accelerations a and a_r are not bounded (only w and v_r are): near the largest
+    double, the regressors overflow and say which one, at which state."""
+    huge = 1.7e308
+    for call, what in (
+        (
+            lambda: state.regressor_full(np.zeros(seed.n), np.full(seed.n, huge)),
+            "the regressor Y(w, a) (a too large)",
+        ),
+        (
+            lambda: state.regressor(np.zeros(seed.m), np.full(seed.m, huge)),
+            "the regressor Y_bar(v_r, a_r) (a_r too large)",
+        ),
+    ):
+        with np.errstate(all="ignore"), pytest.raises(InvalidInputError) as info:
+            call()
+        err = info.value
+        assert (err.name, err.expected) == ("state", f"a finite {what}")
+        assert "not finite" in err.received
+        assert str(err).startswith(f"redundant_2dof: {what} is not finite at this state")

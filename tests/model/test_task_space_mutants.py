@@ -227,3 +227,141 @@ def test_trajectory_and_target_refusals_name_their_arguments(seed):
     with pytest.raises(InvalidInputError) as info:
         spatial.rates(np.full(6, 1e7), "velocity")
     assert info.value.name == "velocity"
+
+
+def test_an_upside_down_frame_makes_an_angle_of_pi_with_the_normal(seed):
+    # as_se3 accepts rotations orthonormal to 1e-9: R[2, 2] may be -1 - 4e-10 (a frame
+    # turned upside down, up to rounding); the angle reported is still pi, not nan
+    task = TaskSpace(seed, "tip1", plane="xy")
+    scale = 1.0 + 4e-10
+    flipped = (np.zeros(3), np.diag([1.0, -scale, -scale]))
+    with pytest.raises(InvalidInputError) as info:
+        task.pose(flipped)
+    err = info.value
+    assert err.received == -scale
+    assert f"of {np.pi:.3g} rad with the plane's normal" in str(err)
+
+
+def test_planar_samples_name_the_poses_in_their_refusals(seed):
+    with pytest.raises(InvalidInputError) as info:
+        TaskSpaceTrajectory.from_samples(
+            seed, "end_effector", [0.0, 1.0], [[0.1, 0.2], [1e7, 0.0]], plane="xy"
+        )
+    err = info.value
+    assert err.name == "poses"
+    assert err.context["name"] == "poses"
+    assert str(err).startswith("poses: positions must have entries of magnitude <= 1e+06")
+
+
+def test_spatial_samples_keep_the_boundary_condition():
+    # a natural spline through two samples is the straight line at constant velocity
+    robot = pcontrol.load_robot("stewart")
+    start = robot.frame_placement(robot.home, "platform_center")
+    step = np.array([0.01, -0.02, 0.03])
+    end = pin.SE3(start.rotation, start.translation + step)
+    trajectory = TaskSpaceTrajectory.from_samples(
+        robot, "platform_center", [0.0, 2.0], [start, end], boundary="natural"
+    )
+    for t in (0.0, 1.0, 2.0):
+        np.testing.assert_allclose(trajectory.target(t).velocity[:3], step / 2.0, atol=1e-12)
+
+
+def test_planar_samples_pass_the_options_on(seed):
+    home = seed.frame_placement(seed.home, "end_effector").translation[:2]
+    trajectory = TaskSpaceTrajectory.from_samples(
+        seed,
+        "end_effector",
+        [0.0, 1.0],
+        [home, home],
+        plane="xy",
+        max_iterations=7,
+        tolerance=1e-9,
+        max_time_step=0.01,
+        start_time=0.5,
+    )
+    assert trajectory.task.kind == "planar"
+    assert (trajectory.max_iterations, trajectory.tolerance) == (7, 1e-9)
+    assert (trajectory.max_time_step, trajectory.start_time) == (0.01, 0.5)
+    np.testing.assert_allclose(trajectory(0.5).position, seed.home[seed.qidx_i], atol=1e-9)
+
+
+def test_malformed_spatial_rates_are_named():
+    spatial = TaskSpace(pcontrol.load_robot("stewart"), "platform_center")
+    with pytest.raises(InvalidInputError) as info:
+        spatial.rates(np.zeros(3), "velocity")
+    assert info.value.name == "velocity"
+
+
+def test_refused_target_values_are_named_and_shown(seed):
+    home = seed.frame_placement(seed.home, "end_effector").translation[:2]
+    trajectory = TaskSpaceTrajectory(seed, "end_effector", lambda t: 3.5, plane="xy")
+    with pytest.raises(InvalidInputError) as info:
+        trajectory(0.0)
+    assert str(info.value) == (
+        "the target at t = 0 s must give (pose, velocity, acceleration), got float [3.5]"
+    )
+    for velocity, acceleration, name in (
+        (np.zeros(3), np.zeros(2), "target velocity"),
+        (np.zeros(2), np.zeros(3), "target acceleration"),
+    ):
+        bad = TaskSpaceTrajectory(
+            seed,
+            "end_effector",
+            lambda t, v=velocity, a=acceleration: (home, v, a),
+            plane="xy",
+        )
+        with pytest.raises(InvalidInputError) as info:
+            bad(0.0)
+        assert info.value.name == name
+
+
+def test_a_singular_task_says_where(seed):
+    trajectory = TaskSpaceTrajectory(seed, "base", hold(seed, "base"), plane="xy")
+    with pytest.raises(pcontrol.errors.SingularConfigurationError) as info:
+        trajectory(0.0)
+    assert str(info.value).startswith(
+        "redundant_2dof: the task Jacobian of frame 'base' is singular at t = 0 s "
+        "(condition number "
+    )
+
+
+def test_a_singular_newton_system_ends_in_an_assembly_error(seed):
+    # the base does not move: the task rows of Newton's system are zero; off the loops
+    # Newton must iterate, cannot solve, and reports the instant as unreachable
+    trajectory = TaskSpaceTrajectory(
+        seed, "base", hold(seed, "base"), plane="xy", guess=seed.home + 0.01
+    )
+    with pytest.raises(pcontrol.errors.AssemblyError) as info:
+        trajectory(0.0)
+    assert info.value.iterations == 1
+
+
+def test_newton_counts_each_iteration_once(seed):
+    trajectory = TaskSpaceTrajectory(
+        seed, "end_effector", hold(seed), plane="xy", guess=seed.home + 0.001, max_iterations=1
+    )
+    with pytest.raises(pcontrol.errors.AssemblyError) as info:
+        trajectory(0.0)  # one iteration from 1e-3 rad off is not enough for 1e-13
+    assert info.value.iterations == 1
+
+
+def test_continuation_steps_and_their_limit(seed, monkeypatch):
+    from pcontrol.model import task_space
+
+    # 0.75 s is exactly 3 steps of 0.25 s: allowed at the limit of 3, solved in 3 steps
+    trajectory = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy")
+    slow = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy", max_time_step=0.25)
+    slow(0.75)
+    assert repr(slow).endswith("solved instants=4)")  # 0, 0.25, 0.5, 0.75
+    monkeypatch.setattr(task_space, "_MAX_STEPS", 3)
+    limit = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy", max_time_step=0.25)
+    np.testing.assert_allclose(limit(0.75).position, seed.home[seed.qidx_i], atol=1e-9)
+    late = TaskSpaceTrajectory(seed, "end_effector", hold(seed), plane="xy", start_time=0.5)
+    with pytest.raises(InvalidInputError) as info:
+        late(2.0)
+    assert str(info.value).startswith("t = 2 s is 1.5 s from the nearest solved instant (0.5 s)")
+    # the cache holds at most _MAX_STEPS solutions
+    for t in (0.0, 0.01, 0.02, 0.03, 0.04):
+        trajectory(t)
+        count = int(repr(trajectory).split("solved instants=")[1].rstrip(")"))
+        assert count <= 3

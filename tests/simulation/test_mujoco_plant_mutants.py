@@ -185,3 +185,151 @@ def test_a_model_with_another_number_of_actuators_is_refused(seed_robot):
     with pytest.raises(InvalidInputError, match="has 2 actuators for the robot's 3") as info:
         MujocoPlant(seed_robot, xml="\n".join(lines))
     assert (info.value.name, info.value.expected, info.value.received) == ("xml", 3, 2)
+
+
+def test_the_time_step_is_checked_with_an_xml_of_ones_own(seed_robot):
+    """timestep in (0, 1] is the documented contract, also when an xml of one's own is
+    simulated (whose time step is the xml's)."""
+    xml = MujocoPlant(seed_robot).xml
+    for bad in (0.0, -1e-3, 1.5, 2.0):
+        with pytest.raises(InvalidInputError) as info:
+            MujocoPlant(seed_robot, xml=xml, timestep=bad)
+        assert info.value.name == "timestep"
+        assert info.value.expected == "a real number > 0 and <= 1"
+    assert MujocoPlant(seed_robot, xml=xml, timestep=1.0).timestep == 1e-3  # the xml's
+
+
+def _unbounded_phi3(tmp_path):
+    """The seed robot with phi3 a URDF continuous joint (q = (cos, sin), one qpos)."""
+    from pcontrol.robots import robot_directory
+
+    text = (robot_directory() / "redundant_2dof.urdf").read_text()
+    for old, new in (
+        ('<joint name="phi3" type="revolute">', '<joint name="phi3" type="continuous">'),
+        ('<pcontrol:joint name="phi3" position="1.3868"/>', ""),
+    ):
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "unbounded.urdf"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pcontrol.errors.AssemblyModeWarning)
+        return pcontrol.load_robot(path)
+
+
+def test_an_unbounded_joint_round_trips_through_its_angle(tmp_path):
+    """reset then read back is the identity (to rounding); MuJoCo's qpos of the
+    continuous joint is its angle atan2(sin, cos), placing the tip where Pinocchio does."""
+    import mujoco
+
+    robot = _unbounded_phi3(tmp_path)
+    assert robot.nq == robot.n + 1
+    plant = MujocoPlant(robot)
+    s = robot.reduced_state(robot.home[robot.qidx_i] + 0.1, [0.3, -0.2])
+    plant.reset(s.q, s.v)
+    np.testing.assert_allclose(plant.q, s.q, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(plant.v, s.v)
+    site = mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_SITE, "tip3")
+    tip = robot.frame_placement(s.q, "tip3").translation
+    np.testing.assert_allclose(plant.data.site_xpos[site], tip, rtol=0, atol=1e-14)
+
+
+def test_the_assembly_guess_picks_the_mode(seed_robot):
+    """The mirror assembly (theta3, phi3 on the other elbow) at the same theta: with it as
+    the guess, the plant starts there, not in the home pose's mode."""
+    robot = seed_robot
+    theta = robot.home[robot.qidx_i]
+    start = robot.home.copy()
+    start[4:6] = (2.2, -1.4)  # theta3, phi3 near the other elbow
+    mirror = robot.assemble(theta, guess=start).q
+    assert np.abs(robot.residual(mirror)).max() < 1e-12
+    assert abs(mirror[4] - robot.home[4]) > 1.0  # another mode
+    plant = MujocoPlant(robot)
+    state = plant.reset_reduced(theta, [0.1, 0.2], guess=mirror)
+    np.testing.assert_allclose(state.q, mirror, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(plant.q, mirror, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(state.theta_dot, [0.1, 0.2])
+
+
+def test_an_excess_of_exactly_the_rounding_is_clipped(seed_robot):
+    """An upper limit 0 (lower -1): tau = 1e-12 exceeds it by exactly 1e-12 x max(1, 1),
+    still rounding ("up to"); with a second actuator beyond it, only that one is named."""
+    robot = seed_robot.with_torque_limits((-np.ones(3), np.array([0.0, 1.0, 1.0])))
+    plant = MujocoPlant(robot)
+    plant.apply([1e-12, 0.0, 0.0])
+    np.testing.assert_array_equal(plant.data.ctrl, [0.0, 0.0, 0.0])
+    with pytest.raises(InvalidInputError, match=r"at actuators \[1\] ") as info:
+        plant.apply([1e-12, 1.5, 0.0])
+    assert info.value.name == "tau_a"
+
+
+def test_a_generalised_force_leaves_a_dof_outside_the_robot_alone(seed_robot):
+    """An xml of one's own with an extra free pendulum (a hinge about gravity's axis, not
+    a joint of the robot): the robot's force does not push it."""
+    import re
+
+    xml = MujocoPlant(seed_robot).xml
+    extra = (
+        '<body name="extra" pos="2 2 0"><joint name="extra" type="hinge" axis="0 0 1"/>'
+        '<inertial pos="0.1 0 0" mass="0.1" diaginertia="1e-3 1e-3 1e-3"/></body>'
+    )
+    xml = xml.replace("<worldbody>", "<worldbody>" + extra)
+    xml = re.sub(r"<keyframe>.*</keyframe>", "", xml, flags=re.S)
+    plant = MujocoPlant(seed_robot, xml=xml)
+    assert plant.model.nv == seed_robot.n + 1
+    (other,) = sorted(set(range(plant.model.nv)) - set(plant._dof.tolist()))
+    plant.apply_generalized(np.arange(1.0, seed_robot.n + 1.0))
+    assert plant.data.qfrc_applied[other] == 0.0
+    plant.step(np.zeros(3), 0.01)
+    assert plant.data.qvel[other] == 0.0
+
+
+def test_a_duration_is_refused_as_a_number_first(seed_robot):
+    """Durations outside (0, 1e9] are refused by their range (as_scalar's attributes),
+    before the torques are looked at and before the whole-number check."""
+    plant = MujocoPlant(seed_robot)
+    for bad in (0.0, -1e-3, 1e9 + 0.5):
+        with pytest.raises(InvalidInputError) as info:
+            plant.step([5.0, 0.0, 0.0], bad)  # torques beyond the limits, looked at later
+        assert info.value.name == "duration"
+        assert info.value.expected == "a real number > 0 and <= 1e+09"
+        assert info.value.received == bad
+
+
+def test_closure_forces_leave_out_a_joint_limits_force(seed_robot):
+    """phi3 one turn on (7.67 rad, beyond its 2 pi limit: the same geometry, MuJoCo's limit
+    pushes it). Oracle: the same plant without joint limits, the limit's generalised force
+    (read from MuJoCo's limit rows) applied instead: the same closure forces."""
+    import mujoco
+
+    q = seed_robot.home.copy()
+    q[5] += 2 * np.pi
+    limited = MujocoPlant(seed_robot)
+    limited.reset(q)
+    lam = limited.closure_forces()
+    data = limited.data
+    rows = data.efc_type == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT
+    assert rows.sum() == 1
+    push = np.zeros(limited.model.nv)
+    mujoco.mj_mulJacTVec(limited.model, data, push, np.where(rows, data.efc_force, 0.0))
+    assert np.abs(push).max() > 1.0  # a real push
+    free = MujocoPlant(seed_robot, joint_limits=False)
+    free.reset(q)
+    free.apply_generalized(push[free._dof])
+    expected = free.closure_forces()
+    assert np.all(np.isfinite(lam))
+    # measured 4.6e-13 relative (MuJoCo's solver, tolerance 1e-12); a unit force on the
+    # limit's row would move lambda by 3 N (7e-3 relative)
+    np.testing.assert_allclose(lam, expected, rtol=0, atol=2e-11 * np.abs(expected).max())
+
+
+def test_a_duration_off_by_exactly_the_rounding_is_a_whole_number_of_steps(seed_robot):
+    """d = 1e9 x 2^-40 s, h = d - 2^-40: d is one step plus 1e-9 d exactly (in floats:
+    1e-9 * d == 2^-40), still rounding ("up to" 1e-9 relative): one step is taken."""
+    d = 1e9 * 2.0**-40
+    h = d - 2.0**-40
+    assert 1e-9 * d == 2.0**-40 == d - h  # the tolerance's boundary, exactly
+    plant = MujocoPlant(seed_robot, timestep=h)
+    assert plant.timestep == h
+    plant.step(np.zeros(3), d)
+    assert plant.time == h

@@ -43,3 +43,11 @@ def test_the_walls_options_are_checked():
         with pytest.raises(InvalidInputError) as info:
             SpringDamperWall([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], **kwargs)
         assert info.value.name == name
+
+
+def test_the_wall_does_nothing_on_its_surface():
+    """Depth exactly 0 is not inside (d > 0): no damping force, even moving in."""
+    wall = SpringDamperWall([0.0, 0.0, 1.0], [0.0, 0.0, 1.0], stiffness=100.0, damping=10.0)
+    motion = _motion([0.5, 0.0, 1.0], [0.0, 0.0, -0.2])
+    assert wall.depth(motion.position) == 0.0
+    assert not wall(motion).any()
