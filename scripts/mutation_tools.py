@@ -432,6 +432,7 @@ def recheck(work: Path, timeout: float, own: bool = False, names: set[str] | Non
             missing a kill by another module's tests.
         names: Only these survivors (e.g. those that new tests aim at).
     """
+    work = work.resolve()  # the tests run from work/mutants
     selection = _toml_list(work / "pyproject.toml", "pytest_add_cli_args_test_selection")
     results = _results(work / "mutants")
     survivors = [
