@@ -66,6 +66,27 @@ def seed_robot() -> Robot:
 
 
 @pytest.fixture(scope="session")
+def unbounded_phi3(tmp_path_factory: pytest.TempPathFactory) -> Robot:
+    """The paper's robot with phi3 a URDF continuous joint (q = (cos, sin): nq = n + 1)."""
+    import warnings
+
+    from pcontrol.robots import robot_directory
+
+    text = (robot_directory() / "redundant_2dof.urdf").read_text()
+    for old, new in (
+        ('<joint name="phi3" type="revolute">', '<joint name="phi3" type="continuous">'),
+        ('<pcontrol:joint name="phi3" position="1.3868"/>', ""),
+    ):
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path_factory.mktemp("unbounded") / "unbounded.urdf"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", pcontrol.errors.AssemblyModeWarning)
+        return pcontrol.load_robot(path)
+
+
+@pytest.fixture(scope="session")
 def seed(seed_robot: Robot) -> Robot:
     """:func:`seed_robot` by its short name (the mutation tests' ``seed``)."""
     return seed_robot

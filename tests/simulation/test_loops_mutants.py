@@ -343,23 +343,12 @@ def test_each_loop_shows_its_progress(seed_robot, loop, capsys):
     assert f"open_loop:   0%|          | 0/{steps} [" in capsys.readouterr().err
 
 
-def test_the_pinocchio_loop_integrates_an_unbounded_joint_on_its_manifold(seed_robot, tmp_path):
+def test_the_pinocchio_loop_integrates_an_unbounded_joint_on_its_manifold(
+    seed_robot, unbounded_phi3
+):
     """phi3 a URDF continuous joint (q = (cos, sin)): the same motion as with phi3 a
     revolute (the same mechanism), to rounding."""
-    from pcontrol.robots import robot_directory
-
-    text = (robot_directory() / "redundant_2dof.urdf").read_text()
-    for old, new in (
-        ('<joint name="phi3" type="revolute">', '<joint name="phi3" type="continuous">'),
-        ('<pcontrol:joint name="phi3" position="1.3868"/>', ""),
-    ):
-        assert old in text
-        text = text.replace(old, new)
-    path = tmp_path / "unbounded.urdf"
-    path.write_text(text)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", pcontrol.errors.AssemblyModeWarning)
-        unbounded = pcontrol.load_robot(path)
+    unbounded = unbounded_phi3
     assert unbounded.nq == unbounded.n + 1
     runs = []
     for robot in (unbounded, seed_robot):

@@ -199,30 +199,12 @@ def test_the_time_step_is_checked_with_an_xml_of_ones_own(seed_robot):
     assert MujocoPlant(seed_robot, xml=xml, timestep=1.0).timestep == 1e-3  # the xml's
 
 
-def _unbounded_phi3(tmp_path):
-    """The seed robot with phi3 a URDF continuous joint (q = (cos, sin), one qpos)."""
-    from pcontrol.robots import robot_directory
-
-    text = (robot_directory() / "redundant_2dof.urdf").read_text()
-    for old, new in (
-        ('<joint name="phi3" type="revolute">', '<joint name="phi3" type="continuous">'),
-        ('<pcontrol:joint name="phi3" position="1.3868"/>', ""),
-    ):
-        assert old in text
-        text = text.replace(old, new)
-    path = tmp_path / "unbounded.urdf"
-    path.write_text(text)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", pcontrol.errors.AssemblyModeWarning)
-        return pcontrol.load_robot(path)
-
-
-def test_an_unbounded_joint_round_trips_through_its_angle(tmp_path):
+def test_an_unbounded_joint_round_trips_through_its_angle(unbounded_phi3):
     """reset then read back is the identity (to rounding); MuJoCo's qpos of the
     continuous joint is its angle atan2(sin, cos), placing the tip where Pinocchio does."""
     import mujoco
 
-    robot = _unbounded_phi3(tmp_path)
+    robot = unbounded_phi3
     assert robot.nq == robot.n + 1
     plant = MujocoPlant(robot)
     s = robot.reduced_state(robot.home[robot.qidx_i] + 0.1, [0.3, -0.2])
