@@ -30,6 +30,14 @@ def adaptive(seed_robot):
     return AdaptiveHybridController(robot, paper_trajectory(), robot.parameters, jit=False)
 
 
+def _step_and_warnings(ctrl, s):
+    """ctrl.step at the state s, and the messages of the SingularityWarnings it gave."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = ctrl.step(0.0, s.q, s.v)
+    return out, [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
+
+
 def test_evaluate_is_the_step_without_its_euler_update(adaptive):
     ctrl = adaptive
     robot = ctrl.robot
@@ -266,11 +274,8 @@ def test_policies_at_an_actuation_only_singularity(jit):
     with pytest.raises(pcontrol.SingularConfigurationError) as info:
         make("raise").step(0.0, s.q, s.v)
     assert info.value.kind == "actuation"
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        out = make("damped").step(0.0, s.q, s.v)
+    out, messages = _step_and_warnings(make("damped"), s)
     assert out.status == "damped"
-    messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
     assert len(messages) == 1
     assert "near an actuation singularity" in messages[0]
 
@@ -291,11 +296,8 @@ def test_policies_away_from_singularities_and_one_warning_when_damped(seed_robot
         robot, paper_trajectory(), robot.parameters, jit=jit, singularity_policy="damped",
         singularity=SingularityThresholds(warn=1.001, error=1e8),
     )  # fmt: skip
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        out = ctrl.step(0.0, s.q, s.v)
+    out, messages = _step_and_warnings(ctrl, s)
     assert out.status == "damped"
-    messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
     assert len(messages) == 1
     assert "near a parametrisation singularity" in messages[0]
 
@@ -428,11 +430,8 @@ def test_the_actuation_condition_is_the_extreme_singular_values_ratio():
         jit=False, singularity_policy="damped",
         singularity=SingularityThresholds(warn=3.0, error=1e8),
     )  # fmt: skip
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        out = ctrl.step(0.0, s.q, s.v)
+    out, messages = _step_and_warnings(ctrl, s)
     assert out.status == "damped"
-    messages = [str(w.message) for w in caught if issubclass(w.category, SingularityWarning)]
     assert messages == [
         f"damped solution near an actuation singularity (cond(J_a) = {sigma[0] / sigma[2]:.3g})"
     ]
