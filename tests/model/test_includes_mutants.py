@@ -285,6 +285,15 @@ def test_an_mjcf_include_keeps_its_childrens_order(tmp_path):
     assert robot.n == pcontrol.load_robot("redundant_2dof", format="mjcf").n
 
 
+def _composed_with(tmp_path, extra):
+    """The composed text of a main URDF including ``extra`` (inc/extra.urdf, prefix x_)."""
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "extra.urdf").write_text(extra)
+    main = tmp_path / "main.urdf"
+    main.write_text(with_include('file="inc/extra.urdf" prefix="x_" parent="base"'))
+    return composed_urdf_text(main)
+
+
 def test_only_links_joints_and_materials_are_copied(tmp_path):
     extra = EXTRA.replace(
         '<link name="SECRET_tip"/>',
@@ -292,11 +301,7 @@ def test_only_links_joints_and_materials_are_copied(tmp_path):
         '</visual></link>\n  <!-- a comment -->\n  <transmission name="t"/>\n'
         '  <material name="steel"/>',
     )
-    (tmp_path / "inc").mkdir()
-    (tmp_path / "inc" / "extra.urdf").write_text(extra)
-    main = tmp_path / "main.urdf"
-    main.write_text(with_include('file="inc/extra.urdf" prefix="x_" parent="base"'))
-    text = composed_urdf_text(main)
+    text = _composed_with(tmp_path, extra)
     root = etree.fromstring(text.encode())
     assert root.find("transmission") is None
     assert "a comment" not in text
@@ -385,11 +390,7 @@ def test_only_meshes_and_textures_are_files(tmp_path):
         '  <material name="steel"><texture filename="s.png"/><extra filename="e.txt"/>'
         "</material>",
     )
-    (tmp_path / "inc").mkdir()
-    (tmp_path / "inc" / "extra.urdf").write_text(extra)
-    main = tmp_path / "main.urdf"
-    main.write_text(with_include('file="inc/extra.urdf" prefix="x_" parent="base"'))
-    root = etree.fromstring(composed_urdf_text(main).encode())
+    root = etree.fromstring(_composed_with(tmp_path, extra).encode())
     folder = (tmp_path / "inc").resolve()
     textures = [t.get("filename") for t in root.iter("texture")]
     assert textures == [str(folder / "t.png"), str(folder / "s.png")]
