@@ -13,8 +13,9 @@
 # verdict, stopped after $MUTATION_TIMEOUT seconds (default 1800). The verdicts so far are
 # added to docs/mutation-verdicts.json (commit it: the next run, on any machine, goes on
 # from there). The summary gives per module the killed, equivalent (listed in
-# docs/testing.md) and surviving mutants and the score over the non-equivalent ones; the survivors' diffs go to mutants/survivors.txt. Exit status 1 when a survivor is
-# not explained in docs/testing.md.
+# docs/testing.md) and surviving mutants and the score over the non-equivalent ones; the
+# survivors' diffs go to mutants/results/pcontrol/.../<module>.py.survivors. Exit status 1
+# when a survivor is not explained in docs/testing.md.
 #
 # Options: --base REF (changes since REF's merge-base, default main), --recheck (re-run
 # every survivor against the whole selection, not only the tests that called the mutated
