@@ -46,7 +46,7 @@ while [ $# -gt 0 ]; do
     --children) children=$2; shift 2 ;;
     --retry-survivors) seed_args=(--retry-survivors); shift ;;
     --fresh) fresh=1; shift ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) paths+=("$1"); shift ;;
   esac
 done
